@@ -6,7 +6,9 @@ seed), once to warm up and then ``--repeats`` times, reference and fast in alter
 medians of wall time, the reference's time over the fast one's (also in CPU time, which other
 processes on a shared machine disturb less), the fast time over fast ME's, and whether both chose the
 same x* (with the largest score difference). Other processes only ever slow a repeat down, hence
-medians and alternation; the load average is printed with the table.
+medians and alternation; the load average is printed with the table. Below it: the floor of
+lookahead=full, 2·|U_s| forwards of U_e through the network without grad, which no implementation of
+000's full look-ahead can go under.
 
     python benchmarks/bench_motivators.py [--threads 2] [--repeats 5] [--slow-repeats 3]
 """
@@ -82,6 +84,19 @@ def side_by_side(ref: Scorer, quick: Scorer, net: ConvNet, make: Callable[[], Qu
     return medians[0], medians[1], s_ref, s_fast
 
 
+def full_floor(net: ConvNet, context: QueryContext) -> float:
+    """Seconds of the forwards that 000's full look-ahead cannot avoid: U_e through each of the 2·|U_s|
+    updated networks (here all through the one network, eval mode, no grad)."""
+    z, g, s = context.evaluation.batch(torch.arange(len(context.evaluation)))
+    with torch.no_grad():
+        net.eval()
+        net(z, g, s)
+        start = time.perf_counter()
+        for _ in range(2 * len(context.candidates)):
+            net(z, g, s)
+    return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=2, help="torch intra-op threads")
@@ -110,6 +125,11 @@ def main() -> None:
     for name, t_ref, t_fast, same, diff in rows:
         print(f"| {name} | {t_ref[0]:.4f} | {t_fast[0]:.4f} | {t_ref[0] / t_fast[0]:.1f}× | "
               f"{t_fast[0] / me_fast:.2f} | {t_ref[1] / t_fast[1]:.1f}× | {'yes' if same else 'NO'} | {diff:.1e} |")
+    full = next((t[0] for name, _, t, _, _ in rows if name == "EE"), None)
+    if full is not None:
+        floor = full_floor(net, make())
+        print(f"\nfloor of lookahead=full (2·|U_s| = 400 no-grad forwards of U_e): {floor:.3f} s; "
+              f"fast EE, lookahead=full: {full:.3f} s = {full / floor:.2f}× the floor")
     print(f"\nload average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

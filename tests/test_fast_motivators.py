@@ -17,7 +17,7 @@ from test_motivators import TinyNetwork
 from torch import nn
 
 from graspal import schema
-from graspal.motivators import fast, fast_lookahead, reference
+from graspal.motivators import fast, fast_lookahead, first_step, reference
 from graspal.motivators.base import Candidates, QueryContext, UpdateRule
 from graspal.motivators.common import optimizer, predict, train_step
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
@@ -160,7 +160,7 @@ def test_lookahead_follows_the_update_rule(name: str, rule: UpdateRule) -> None:
 @pytest.mark.parametrize("name", ["medo", "ee-full", "ee-head"])
 def test_draws_that_do_not_concatenate_follow_the_references_calls(name: str) -> None:
     network = NoisyTiny(seed=5)
-    assert not fast.concatenates(network.train(), tuple(torch.rand(2, k) for k in (1, 7, 1)),
+    assert not fast.concatenates(network.train().head, tuple(torch.rand(2, k) for k in (1, 7, 1)),
                                  torch.Generator().manual_seed(0))
     network.eval()
     assert_same(*both(name, network, lambda: context(network, 6)))
@@ -195,8 +195,55 @@ def test_first_step_is_the_optimisers_own(name: str) -> None:
     opt = optimizer(name, 1e-3, [param])
     param.grad = grad.clone()
     opt.step()
-    s, eps = fast_lookahead.first_step(UpdateRule(name, 1e-3, 1))
-    assert torch.allclose(fast_lookahead.step(grad, s, eps), param.detach(), rtol=1e-6, atol=0)
+    s, eps = first_step.first_step(UpdateRule(name, 1e-3, 1))
+    assert torch.allclose(first_step.step(grad, s, eps), param.detach(), rtol=1e-6, atol=0)
+
+
+def stepped_case(pairs: int, n_in: int, n_out: int, seed: int, d_scale: float, tiny_x: int) -> tuple:
+    """A layer's U_e inputs and outputs, and per-pair (d, x): ReLU-like x with zeros and ``tiny_x`` near-zero
+    columns, d with zero rows and magnitudes spread over decades around ``d_scale``."""
+    gen = torch.Generator().manual_seed(seed)
+    weight, bias = torch.randn(n_out, n_in, generator=gen) * 0.1, torch.randn(n_out, generator=gen) * 0.1
+    x_e = torch.relu(torch.randn(12, n_in, generator=gen))
+    x = torch.relu(torch.randn(pairs, n_in, generator=gen))
+    x[:, :tiny_x] = torch.rand(pairs, tiny_x, generator=gen) * 1e-9
+    d = torch.randn(pairs, n_out, generator=gen) * d_scale * 10.0 ** (-4 * torch.rand(pairs, n_out, generator=gen))
+    d[torch.rand(pairs, n_out, generator=gen) < 0.5] = 0.0
+    return weight, bias, x_e, x, d
+
+
+@pytest.mark.parametrize("n_in", [5, 40, 300])
+@pytest.mark.parametrize("d_scale", [1.0, 1e-4, 1e-8], ids=["far", "mixed", "eps"])
+def test_stepped_outputs_are_the_stepped_layers(n_in: int, d_scale: float) -> None:
+    """Every regime of first_step.stepped_outputs (series rows, small columns, rows summed entry by entry,
+    layers narrower than SMALL_COLUMNS) against W + ΔW formed entry by entry in float64."""
+    s, eps = 1e-3, 1e-8
+    weight, bias, x_e, x, d = stepped_case(7, n_in, 30, seed=n_in, d_scale=d_scale, tiny_x=3)
+    rows, before, after = first_step.stepped_outputs(x_e @ weight.T + bias, x_e, d, x, True, s, eps)
+    d64, x64 = d.double(), x.double()
+    stepped = weight.double() - s * first_step.phi(d64[:, :, None] * x64[:, None, :], eps)
+    want = stepped @ x_e.double().T + (bias.double() - s * first_step.phi(d64, eps))[:, :, None]
+    moving = (d != 0).sum(dim=1)
+    assert rows.shape[1] == int(moving.max()) and all(set(rows[i, :m].tolist()) == set(d[i].nonzero().view(-1).tolist())
+                                                    for i, m in enumerate(moving))
+    picked = rows[:, :, None].expand_as(after)
+    assert torch.allclose(after.double(), want.gather(1, picked), rtol=0, atol=1e-5)
+    assert torch.equal(before, (x_e @ weight.T + bias).T[rows])
+    assert float((want - (x_e @ weight.T + bias).T.double()).abs().max()) > 100 * 1e-5  # the step is seen
+
+
+def test_mc_dropout_repeats_only_the_layers_from_the_dropout_on() -> None:
+    """ConvNet splits its head at the dropout (DropoutSplit): the hidden layer sees each candidate once."""
+    network = conv(1, 24, 32, seed=16, hidden=32)
+    seen = []
+    handles = [m.register_forward_hook(lambda m, args, out, name=name: seen.append((name, len(args[0]))))
+               for name, m in (("hidden", network.hidden), ("output", network.output))]
+    c = context(network, 17, n=9)
+    fast.mc_dropout(network, c, 7)
+    for handle in handles:
+        handle.remove()
+    assert sum(n for name, n in seen if name == "hidden") == 9
+    assert sum(n for name, n in seen if name == "output") == 7 * 9 + 4  # + fast.concatenates's probe: 2, 1 + 1
 
 
 def test_head_only_step_moves_the_head_and_keeps_the_trunk() -> None:

@@ -19,13 +19,15 @@ RANDOM = [("random", s, a, 0.0, 0.25) for s, a in enumerate([0.5, 0.55, 0.45, 0.
 EE = [("ee", s, a, 1.5, 0.5) for s, a in enumerate([0.5, 0.52, 0.54])]  # a_k = base + 0.02 k
 
 
-def _hydra(job: Path, choices: dict[str, str], seed: int) -> None:
+def _hydra(job: Path, choices: dict[str, str], seed: int, overrides: tuple[str, ...] = ()) -> None:
     (job / ".hydra").mkdir(parents=True)
     targets = {"motivator": "graspal.motivators.Thing", "network": "graspal.networks.Thing"}
     config = [f"seed: {seed}"] + [f"{g}:\n  _target_: {targets[g]}" for g in choices]
     (job / ".hydra" / "config.yaml").write_text("\n".join(config) + "\nquery:\n  budget: 12\n")
     lines = "".join(f"      {g}: {c}\n" for g, c in choices.items())
-    (job / ".hydra" / "hydra.yaml").write_text(f"hydra:\n  run:\n    dir: ${{now:%H}}\n  runtime:\n    choices:\n{lines}")
+    task = "".join(f"    - {o}\n" for o in (*(f"{g}={c}" for g, c in choices.items()), f"seed={seed}", *overrides))
+    (job / ".hydra" / "hydra.yaml").write_text(f"hydra:\n  run:\n    dir: ${{now:%H}}\n  runtime:\n    choices:\n{lines}"
+                                               f"  overrides:\n    task:\n{task}")
 
 
 def _curve(job: Path, accuracy: list[float], selection: float, update: float) -> None:
@@ -38,8 +40,9 @@ def _curve(job: Path, accuracy: list[float], selection: float, update: float) ->
                         "" if k == 0 else 100 + k, "" if k == 0 else k % 2])
 
 
-def _query_job(job: Path, motivator: str, seed: int, base: float, sel: float, upd: float, queries: int = BUDGET) -> None:
-    _hydra(job, {"motivator": motivator}, seed)
+def _query_job(job: Path, motivator: str, seed: int, base: float, sel: float, upd: float, queries: int = BUDGET,
+               overrides: tuple[str, ...] = ()) -> None:
+    _hydra(job, {"motivator": motivator}, seed, overrides)
     slope = 0.02 if motivator == "ee" else 0.0
     _curve(job, [base + slope * k for k in range(queries + 1)], sel, upd)
     (job / "query" / "summary.json").write_text(json.dumps({"motivator": motivator, "seed": seed, "asymptote": 0.856}))
@@ -214,3 +217,14 @@ def test_report_over_a_sweep_where_everything_failed(tmp_path: Path):
     (job / "query").mkdir()
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert "| 0 | missing | no query/curve.csv |" in md and "Table II" not in md
+
+
+def test_a_sweep_over_a_motivator_option_reports_each_value(tmp_path: Path):
+    """``-m motivator=ee motivator.lookahead=full,head``: two rows of Table II, not one row of mixed episodes."""
+    for i, (lookahead, sel) in enumerate([("full", 2.0), ("head", 0.1)] * 2):
+        _query_job(tmp_path / "sweep" / str(i), "ee", i // 2, 0.5, sel, 0.5,
+                   overrides=(f"motivator.lookahead={lookahead}", "query.steps=2"))
+    sweep = load_sweep(expand_multirun(tmp_path / "sweep"))
+    assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full", "ee lookahead=head"]
+    md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
+    assert "| EE lookahead=full | 2 |" in md and "| EE lookahead=head | 2 |" in md

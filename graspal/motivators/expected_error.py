@@ -4,7 +4,9 @@ Both retrain copies of the network for M_G steps on one sample (x, γ) with the 
 UpdateRule (optimiser, learning rate, steps; a fresh optimiser state per copy) and average the
 entropy of the copy over U_e. ``lookahead`` picks the layers a copy's steps update: "full", every
 layer, as 000 retrains the network; "head", only those after the conv trunk (trunk features fixed),
-which the fast scorer computes in closed form (fast_lookahead).
+which the fast scorer computes in closed form (fast_lookahead). "full" costs 2·|U_s|·|U_e| trunk
+forwards however it is computed (the fast scorer is at that floor); "head" is the named approximation
+for when a query must cost about as much as ME's.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ class ExpectedError(Implemented):
     @dataclass
     class Config:
         implementation: str = "fast"  # scorer of eqs. (5)–(6): "fast" (all pairs batched) or "reference" (oracle)
-        lookahead: str = "full"  # layers the look-ahead of eq. (6) updates: "full" (000) or "head" (trunk fixed)
+        lookahead: str = "full"  # layers eq. (6)'s step updates: "full" all (000); "head" those after the trunk (approximate)
 
         def __post_init__(self) -> None:
             require_implementation(ExpectedError.implementations, self.implementation)
@@ -41,7 +43,7 @@ class Hybrid(Implemented):
     @dataclass
     class Config:
         implementation: str = "fast"  # scorer of eq. (7): "fast" (all pairs batched) or "reference" (oracle)
-        lookahead: str = "full"  # layers the look-ahead of eq. (6) updates: "full" (000) or "head" (trunk fixed)
+        lookahead: str = "full"  # layers eq. (6)'s step updates: "full" all (000); "head" those after the trunk (approximate)
 
         def __post_init__(self) -> None:
             require_implementation(Hybrid.implementations, self.implementation)

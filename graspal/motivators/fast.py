@@ -2,22 +2,26 @@
 
 The conv trunk sees z alone and is deterministic (GraspNetwork), so it runs once per candidate, B at
 a time; what eqs. (3)–(4) vary — dropout masks, goal noise ε_n — enters after it, in the head, which
-runs once over all N (or N_ε) copies of the candidates' features. Each scorer draws from
+runs once over all N (or N_ε) copies of the candidates' features. For MEDO a network split at its
+dropout layer (networks.base.DropoutSplit) also runs the head's layers before the dropout once: only
+the rest is repeated. Each scorer draws from
 ``context.generator`` what the reference draws, in the reference's order (see reference.py), so the
 scores agree with the reference's to float rounding and leave the generator in the same state.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 
 from graspal.motivators import reference
 from graspal.motivators.base import Candidates, QueryContext
 from graspal.motivators.common import entropy, kept_mode, require_dropout
-from graspal.networks.base import GraspNetwork
+from graspal.networks.base import GraspNetwork, splits_at_dropout
 from graspal.trial import GOAL_SIZE
+
+Head = Callable[..., torch.Tensor]  # network.head (features, g, s) or network.readout (h,), with generator=
 
 MAX_ROWS = 8192  # rows per batched head call (bounds memory: N·|U_s| = 6000 rows at 000's sizes)
 
@@ -50,8 +54,8 @@ def features(network: GraspNetwork, candidates: Candidates, batch_size: int) -> 
     return torch.cat(parts)
 
 
-def concatenates(network: GraspNetwork, x: tuple[torch.Tensor, ...], generator: torch.Generator) -> bool:
-    """Whether one head call over two rows draws what two one-row calls draw (masks included).
+def concatenates(head: Head, x: tuple[torch.Tensor, ...], generator: torch.Generator) -> bool:
+    """Whether one ``head`` call over two rows draws what two one-row calls draw (masks included).
 
     A CPU generator's ``torch.rand`` draws element by element, so it does (graspal's dropout and
     TinyNetwork's draw so; ``torch.randn`` does not). Checked on a copy of ``generator``, which is left
@@ -60,19 +64,19 @@ def concatenates(network: GraspNetwork, x: tuple[torch.Tensor, ...], generator: 
     copy = torch.Generator(device=generator.device)
     with torch.no_grad():
         copy.set_state(generator.get_state())
-        together = network.head(*(t[:2] for t in x), generator=copy)
+        together = head(*(t[:2] for t in x), generator=copy)
         copy.set_state(generator.get_state())
-        apart = torch.cat([network.head(*(t[i:i + 1] for t in x), generator=copy) for i in (0, 1)])
+        apart = torch.cat([head(*(t[i:i + 1] for t in x), generator=copy) for i in (0, 1)])
     return torch.allclose(together, apart, rtol=1e-4, atol=1e-6)
 
 
-def head_in_draw_order(network: GraspNetwork, x: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
-                       generator: torch.Generator, sizes: Sequence[int]) -> torch.Tensor:
-    """head(features, g, s) over rows that the reference forwards in calls of ``sizes`` rows, drawing
-    the reference's dropout masks: in one call where draws concatenate, else call by call."""
-    if len(sizes) > 1 and not concatenates(network, x, generator):
-        return torch.cat([network.head(*part, generator=generator) for part in zip(*(t.split(list(sizes)) for t in x))])
-    return network.head(*x, generator=generator)
+def head_in_draw_order(head: Head, x: tuple[torch.Tensor, ...], generator: torch.Generator,
+                       sizes: Sequence[int]) -> torch.Tensor:
+    """``head(*x)`` over rows that the reference forwards in calls of ``sizes`` rows, drawing the
+    reference's dropout masks: in one call where draws concatenate, else call by call."""
+    if len(sizes) > 1 and not concatenates(head, x, generator):
+        return torch.cat([head(*part, generator=generator) for part in zip(*(t.split(list(sizes)) for t in x))])
+    return head(*x, generator=generator)
 
 
 def repeated_heads(network: GraspNetwork, context: QueryContext, copies: int, noise: torch.Tensor | None = None,
@@ -80,27 +84,29 @@ def repeated_heads(network: GraspNetwork, context: QueryContext, copies: int, no
     """Entropies (copies, n) of the head over ``copies`` repeats of the candidates' trunk features.
 
     Copy c is one pass of the reference over U_s (B rows per forward): ``noise`` (copies·n, 7) is added
-    to its goals (eq. 4); ``generator`` draws its dropout masks (eq. 3), pass by pass, in order.
+    to its goals (eq. 4); ``generator`` draws its dropout masks (eq. 3), pass by pass, in order. Without
+    noise, a network split at its dropout (DropoutSplit) joins the goals once and repeats the readout.
     """
     candidates = context.candidates
     n = len(candidates)
     if n == 0:
         return torch.zeros(copies, 0, device=candidates.index.device)
     g, s = goals(candidates)
-    f = features(network, candidates, context.batch_size)
-    per_call = max(1, MAX_ROWS // n)  # whole passes per head call, so draws stay in order
-    out = []
     with torch.no_grad():
+        f = features(network, candidates, context.batch_size)
+        split = noise is None and splits_at_dropout(network)
+        head, once = (network.readout, (network.join(f, g, s),)) if split else (network.head, (f, g, s))
+        per_call = max(1, MAX_ROWS // n)  # whole passes per head call, so draws stay in order
+        out = []
         for first in range(0, copies, per_call):
             count = min(per_call, copies - first)
-            g_copies = g.repeat(count, 1)
+            x = [t.repeat(count, 1) for t in once]
             if noise is not None:
-                g_copies = g_copies + noise[first * n:(first + count) * n]
-            x = (f.repeat(count, 1), g_copies, s.repeat(count, 1))
+                x[1] = x[1] + noise[first * n:(first + count) * n]
             if generator is None:
-                logits = network.head(*x)
+                logits = head(*x)
             else:
-                logits = head_in_draw_order(network, x, generator, batch_sizes(n, context.batch_size) * count)
+                logits = head_in_draw_order(head, tuple(x), generator, batch_sizes(n, context.batch_size) * count)
             out.append(entropy(logits).view(count, n))
     return torch.cat(out)
 

@@ -9,11 +9,14 @@ forwards U_e through the copy. For M_G = 1 (000 §IV-D) this module instead
    its input (row p, masks included) make pair p's weight gradient, their outer product. Lookahead
    "full" adds the trunk's per-pair gradient: the VJP of the trunk at x with the gradient at its
    features (torch.func.vjp, vmapped over candidates);
-2. takes a fresh optimiser's first step in closed form, Δθ = −s·g/(|g| + ε') (:func:`first_step`);
+2. takes a fresh optimiser's first step in closed form, Δθ = −s·φ(g), φ(u) = u/(|u| + ε')
+   (first_step.first_step);
 3. forwards U_e through every updated copy: "full" by torch.func (vmap of functional_call over pairs:
    2·|U_s|·|U_e| trunk forwards, the reference's own FLOP floor, less its copies, optimisers and
    backward passes); "head" in closed form (:func:`head_entropies`): U_e's features are fixed, only
-   the head runs, and its first layer's update is applied without forming it.
+   the head runs; its first layer's step is applied without forming it, as a few vectors shared by
+   every row (first_step.stepped_outputs), and the second layer takes the rows the step did not move
+   from U_e's own outputs.
 
 This needs a head that is an MLP on its first layer's input (nn.Linear layers with ReLU between them
 in eval mode, every head parameter in them: ConvNet's, PooledMLP's, TinyNetwork's). Where it is not,
@@ -23,7 +26,6 @@ or M_G > 1, or the optimiser has no closed first step, the reference's loop runs
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -34,40 +36,18 @@ from torch import nn
 from torch.func import functional_call, vjp, vmap
 
 from graspal.motivators import reference
-from graspal.motivators.base import QueryContext, UpdateRule
-from graspal.motivators.common import entropy, kept_mode, optimizer
+from graspal.motivators.base import QueryContext
+from graspal.motivators.common import entropy, kept_mode
 from graspal.motivators.fast import features, goals, head_in_draw_order, rows
+from graspal.motivators.first_step import first_step, step, stepped_outputs
 from graspal.networks.base import GraspNetwork
 
 # Work per batched call, in floats of its largest intermediate; measured best on conv3, 120×160, 2 threads.
-HEAD_FLOATS = 1 << 24  # pairs × out × in of the first layer per closed-form chunk ("head": 50 pairs)
+HEAD_FLOATS = 1 << 23  # pairs × out × |U_e| of the first layer per closed-form chunk ("head": 512 pairs)
 TRUNK_FLOATS = 1 << 23  # candidates × 16·H·W activations per vmapped trunk VJP (27 candidates)
 FULL_FLOATS = 1 << 22  # pairs × |U_e|·H·W depth per vmapped forward of U_e ("full": 3 pairs; more is slower)
 
 Call = tuple[nn.Linear, torch.Tensor, torch.Tensor]  # (layer, input, output) of one nn.Linear call
-
-
-def first_step(rule: UpdateRule) -> tuple[float, float] | None:
-    """(s, ε') such that a fresh optimiser's first step on gradient g is Δθ = −s·g/(|g| + ε'), elementwise.
-
-    Adam's bias correction makes m̂ = g, v̂ = g² on step 1: (lr, eps). RMSprop's v = (1 − α)·g²:
-    (lr, eps)/√(1 − α). None for settings that break this (weight decay, momentum, AMSGrad, centring).
-    """
-    opt = optimizer(rule.optimizer, rule.lr, [torch.zeros(1, requires_grad=True)])
-    h = opt.param_groups[0]
-    if h.get("weight_decay", 0.0) or h.get("maximize", False):
-        return None
-    if isinstance(opt, torch.optim.Adam) and not h["amsgrad"]:
-        return float(h["lr"]), float(h["eps"])
-    if isinstance(opt, torch.optim.RMSprop) and not h["momentum"] and not h["centered"]:
-        c = math.sqrt(1.0 - h["alpha"])
-        return float(h["lr"]) / c, float(h["eps"]) / c
-    return None
-
-
-def step(grad: torch.Tensor, s: float, eps: float) -> torch.Tensor:
-    """Δθ = −s·g/(|g| + ε'), the first step of :func:`first_step`."""
-    return -s * grad / (grad.abs() + eps)
 
 
 @contextmanager
@@ -138,7 +118,7 @@ def train_pass(network: GraspNetwork, layers: list[nn.Linear], f: torch.Tensor, 
     fp = f[pick].requires_grad_(full)
     with kept_mode(network), torch.enable_grad(), linear_calls(network) as calls:
         network.train()
-        logits = head_in_draw_order(network, (fp, g[pick], s[pick]), generator, [1] * len(pick))
+        logits = head_in_draw_order(network.head, (fp, g[pick], s[pick]), generator, [1] * len(pick))
         loss = F.cross_entropy(logits, labels, reduction="sum")
     calls = [call for call in calls if call[2].requires_grad]  # not fast.concatenates's probe
     grads = torch.autograd.grad(loss, [out for _, _, out in calls] + ([fp] if full else []))
@@ -148,42 +128,31 @@ def train_pass(network: GraspNetwork, layers: list[nn.Linear], f: torch.Tensor, 
                  feature_grads=grads[-1] if full else None)
 
 
-def first_layer(out_e: torch.Tensor, x_e: torch.Tensor, d: torch.Tensor, x: torch.Tensor, bias: bool,
-                s: float, eps: float) -> torch.Tensor:
-    """The first layer's outputs (p, out, E) on U_e after each pair's step, without forming the step.
-
-    Row j of ΔW is −s·φ(d_j·x_k) over k, φ(u) = u/(|u| + ε'), so ΔW_j·x' is
-        −s·sign(d_j)·Σ_k x'_k·(σ_k − 1/(σ_k + α_j·x_k)),   α_j = |d_j|/ε',
-    σ_k = sign(x_k), +1 at x_k = 0 (where both terms are x'_k and cancel); the bias moves by −s·φ(d_j).
-    Rows with d_j = 0 (ReLU off, dropped) do not move: only the moving rows are computed, padded to the
-    most any pair of the chunk has. Cost: (moving rows)·in·|U_e| multiply-adds per pair.
-    """
-    moving = d != 0
-    width = int(moving.sum(dim=1).max())
-    order = torch.argsort((~moving).to(torch.int8), dim=1, stable=True)[:, :width]  # moving rows first
-    dj = d.gather(1, order)  # (p, r)
-    sigma = torch.where(x < 0, -1.0, 1.0).to(x.dtype)  # (p, in)
-    kept = torch.baddbmm(sigma[:, None, :], (dj.abs() / eps)[:, :, None], x[:, None, :]).reciprocal_()
-    moved = (sigma @ x_e.T)[:, None, :] - kept @ x_e.T  # (p, r, E)
-    delta = torch.zeros(len(d), d.shape[1], len(x_e), dtype=x.dtype, device=x.device)
-    delta.scatter_(1, order[:, :, None].expand(-1, -1, len(x_e)), moved * dj.sign()[:, :, None])
-    out = out_e.T[None] - s * delta
-    return out + step(d, s, eps)[:, :, None] if bias else out
-
-
 def head_entropies(layers: list[nn.Linear], pairs: Pairs, x_e: torch.Tensor, out_e: torch.Tensor,
                    s: float, eps: float) -> torch.Tensor:
     """Ĥ (P,) of eq. (6), lookahead "head": mean entropy over U_e of each pair's stepped MLP head.
 
     ``x_e``, ``out_e``: the first layer's input and output on U_e in eval mode (shared by all pairs).
+    The first layer's step moves only some of its rows (first_step.stepped_outputs); the second layer
+    takes the unmoved rows from ``out_e``, shared by every pair, and only the moved ones pair by pair.
     """
     first = layers[0]
-    chunk = max(1, HEAD_FLOATS // (first.in_features * first.out_features))
+    chunk = max(1, HEAD_FLOATS // (first.out_features * len(x_e)))
     out = []
     for start in range(0, len(pairs.grads[0]), chunk):
         part = slice(start, start + chunk)
-        h = first_layer(out_e, x_e, pairs.grads[0][part], pairs.inputs[0][part], first.bias is not None, s, eps)
-        for k, layer in enumerate(layers[1:], start=1):
+        rows, before, after = stepped_outputs(out_e, x_e, pairs.grads[0][part], pairs.inputs[0][part],
+                                              first.bias is not None, s, eps)
+        if len(layers) == 1:
+            h = out_e.T[None].repeat(len(rows), 1, 1).scatter_(1, rows[:, :, None].expand_as(after), after)
+        else:
+            second = layers[1]
+            weight = second.weight.detach() + step(pairs.weight(1, part), s, eps)  # (p, out₂, out₁)
+            change = torch.relu(after) - torch.relu(before)
+            h = weight @ torch.relu(out_e).T + weight.gather(2, rows[:, None, :].expand(-1, len(weight[0]), -1)) @ change
+            if second.bias is not None:
+                h = h + (second.bias.detach() + step(pairs.grads[1][part], s, eps))[:, :, None]
+        for k, layer in enumerate(layers[2:], start=2):
             weight = layer.weight.detach() + step(pairs.weight(k, part), s, eps)
             h = weight @ torch.relu(h)
             if layer.bias is not None:

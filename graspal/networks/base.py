@@ -2,7 +2,9 @@
 
 The conv trunk sees only the depth image z; goals g and head angle s join after it (000 §IV-B).
 Splitting ``trunk`` from ``head`` lets motivators run the deterministic trunk once and repeat only
-the head (MC dropout, input noise on g).
+the head (MC dropout, input noise on g). A network whose head has a dropout layer may split the head
+again at it (:class:`DropoutSplit`), so that MC dropout (000 eq. 3) repeats only the layers from the
+dropout on.
 """
 
 from __future__ import annotations
@@ -41,3 +43,19 @@ class GraspNetwork(Protocol):
 
     def signature(self) -> dict:
         """Architecture name and input size, stored with checkpoints to refuse mismatched loads."""
+
+
+class DropoutSplit(Protocol):
+    """Optional: ``head(f, g, s, generator) = readout(join(f, g, s), generator)``, split at the head's first
+    dropout layer. ``join`` is deterministic in either mode; all of the head's randomness is in ``readout``."""
+
+    def join(self, features: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """Features (B, F), goals (B, 7), head angle (B, 1) → the first dropout layer's input (B, J)."""
+
+    def readout(self, h: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+        """The first dropout layer's input (B, J) → logits (B, 2), dropout drawn as ``head`` draws it."""
+
+
+def splits_at_dropout(network: GraspNetwork) -> bool:
+    """Whether ``network`` offers :class:`DropoutSplit`."""
+    return callable(getattr(network, "join", None)) and callable(getattr(network, "readout", None))

@@ -122,19 +122,26 @@ class ConvNet(nn.Module):
         x = normalise_depth(z, c.depth_fill, c.depth_min, c.depth_max).unsqueeze(1)
         return self.convs(x).flatten(1)
 
+    def join(self, features: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """Features (B, F), goals (B, 7), head angle (B, 1) → the hidden layer's ReLU output (B, hidden)."""
+        g = (g - self.goal_offset) / self.goal_scale
+        s = (s - self.config.head_offset) / self.config.head_scale
+        return torch.relu(self.hidden(torch.cat([features, g, s], dim=1)))
+
+    def readout(self, h: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+        """The hidden layer's output (B, hidden) → logits (B, 2): dropout (training mode only), output layer."""
+        if self.training and self.has_dropout:
+            h = dropout(h, self.config.dropout, generator or self.generator)
+        return self.output(h)
+
     def head(self, features: torch.Tensor, g: torch.Tensor, s: torch.Tensor,
              generator: torch.Generator | None = None) -> torch.Tensor:
         """Features (B, F), goals (B, 7), head angle (B, 1) → logits (B, 2) over γ ∈ {0, 1}.
 
         Dropout is active exactly in training mode; its masks come from ``generator``, or from the
-        network's own seeded generator when none is given.
+        network's own seeded generator when none is given. readout(join(…)): split at the dropout layer.
         """
-        g = (g - self.goal_offset) / self.goal_scale
-        s = (s - self.config.head_offset) / self.config.head_scale
-        h = torch.relu(self.hidden(torch.cat([features, g, s], dim=1)))
-        if self.training and self.has_dropout:
-            h = dropout(h, self.config.dropout, generator or self.generator)
-        return self.output(h)
+        return self.readout(self.join(features, g, s), generator)
 
     def forward(self, z: torch.Tensor, g: torch.Tensor, s: torch.Tensor,
                 generator: torch.Generator | None = None) -> torch.Tensor:

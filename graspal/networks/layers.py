@@ -12,8 +12,7 @@ def conv_output(size: int, kernel: int, stride: int) -> int:
 
 def normalise_depth(z: torch.Tensor, fill: float, low: float, high: float) -> torch.Tensor:
     """Depth in metres → [0, 1]: NaN (missing) becomes ``fill``, then clipped to [low, high] and scaled."""
-    z = torch.nan_to_num(z, nan=fill).clamp(low, high)
-    return (z - low) / (high - low)
+    return torch.nan_to_num(z, nan=fill).clamp(low, high).sub_(low).div_(high - low)
 
 
 def dropout(x: torch.Tensor, p: float, generator: torch.Generator) -> torch.Tensor:

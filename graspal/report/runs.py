@@ -35,7 +35,8 @@ class Job:
     """What a Hydra job dir says about itself (``.hydra/config.yaml``, ``.hydra/hydra.yaml``)."""
 
     path: Path
-    motivator: str | None  # hydra.runtime.choices.motivator, else the _target_'s class name
+    motivator: str | None  # hydra.runtime.choices.motivator (else the _target_'s class name), with the
+    # job's own motivator.* overrides, e.g. "ee lookahead=head", so that a sweep over an option compares them
     network: str | None  # hydra.runtime.choices.network, else the _target_'s class name
     seed: int | None
 
@@ -116,6 +117,13 @@ def _choice(config: Any, choices: Any, group: str) -> str | None:
     return target.rsplit(".", 1)[-1] if isinstance(target, str) else None
 
 
+def _option_overrides(runtime: Any, group: str) -> list[str]:
+    """``key=value`` of the job's ``group.key=value`` command-line overrides, in order."""
+    task = OmegaConf.select(runtime, "hydra.overrides.task", default=None) if runtime is not None else None
+    prefix = f"{group}."
+    return [o.lstrip("+~")[len(prefix):] for o in task or [] if o.lstrip("+~").startswith(prefix)]
+
+
 def read_job(path: Path) -> Job:
     """Motivator, network and seed of a Hydra job dir."""
     config_path = path / ".hydra" / "config.yaml"
@@ -127,6 +135,8 @@ def read_job(path: Path) -> Job:
         runtime = OmegaConf.load(hydra_path) if hydra_path.is_file() else None
         choices = OmegaConf.select(runtime, "hydra.runtime.choices") if runtime is not None else None
         motivator, network = _choice(config, choices, "motivator"), _choice(config, choices, "network")
+        if motivator is not None:
+            motivator = " ".join([motivator, *_option_overrides(runtime, "motivator")])
         seed = OmegaConf.select(config, "seed", default=None)
     except Exception as err:  # yaml and omegaconf raise many types; any of them means unreadable
         raise RunError(f"{path / '.hydra'}: unreadable config ({err})") from None

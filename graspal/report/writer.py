@@ -25,6 +25,18 @@ MARKDOWN, HTML = "report.md", "report.html"
 Episodes = dict[str, list[QueryRun]]  # motivator option -> its complete episodes
 
 
+def label(name: str) -> str:
+    """000's abbreviation of a motivator option, its swept options kept: "ee lookahead=head" → "EE lookahead=head"."""
+    base, *options = name.split(" ")
+    return " ".join([PAPER_LABELS.get(base, base), *options])
+
+
+def paper_order(names: set[str]) -> list[str]:
+    """000's motivators in its order (each followed by its swept variants), then the others by name."""
+    ranks = {n: i for i, n in enumerate(PAPER_LABELS)}
+    return sorted(names, key=lambda n: (ranks.get(n.split(" ")[0], len(ranks)), n))
+
+
 def _root(dirs: Sequence[Path]) -> Path:
     """The directory runs are named relative to: their common parent (a lone job's parent)."""
     paths = [os.path.abspath(d) for d in dirs]
@@ -60,7 +72,7 @@ class _Report:
 def _runs_section(rep: _Report, episodes: Episodes, budget: int | None, problems: list[Problem]) -> None:
     rep.add(Heading("Runs"))
     if episodes:
-        used = tuple((PAPER_LABELS.get(n, n), n, str(len(rs)), ", ".join(str(r.job.seed) for r in rs))
+        used = tuple((label(n), n, str(len(rs)), ", ".join(str(r.job.seed) for r in rs))
                      for n, rs in episodes.items())
         rep.add(Table(("motivator", "option", "episodes", "seeds"), used,
                       f"Complete episodes used, {budget} queries each."))
@@ -100,7 +112,7 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
 
 
 def _figures_section(rep: _Report, results: list[SettingResult], asymptote: float | None) -> None:
-    labels = {n: PAPER_LABELS.get(n, n) for n in results[0].curves}
+    labels = {n: label(n) for n in results[0].curves}
     colours = {n: f"C{i % 10}" for i, n in enumerate(results[0].curves)}
     rep.add(Heading("Learning curves (000 Figs. 6–8)"))
     points = Csv(("setting", "motivator", "x", "mean_accuracy", "filtered_accuracy"))
@@ -135,7 +147,7 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting]) -> 
     _figures_section(rep, results, asymptote)
 
     order = list(episodes)
-    labels = {n: PAPER_LABELS.get(n, n) for n in order}
+    labels = {n: label(n) for n in order}
     computation = {n: np.array([r.curve.mean_computation_s() for r in rs]) for n, rs in episodes.items()}
     shown, numbers = table2(order, labels, results, computation)
     rep.add(Heading("Table II: ALC and computation time"), shown)
@@ -201,7 +213,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     problems = list(sweep.problems) + strays
     rep = _Report(_root(dirs + [p.path for p in strays]))
     names = {r.job.motivator for r in sweep.query}
-    order = [n for n in PAPER_LABELS if n in names] + sorted(names - set(PAPER_LABELS))
+    order = paper_order(names)
     episodes = {n: [r for r in sweep.query if r.job.motivator == n] for n in order}
 
     rep.add(Heading(TITLE, 1), Paragraph(
