@@ -54,13 +54,14 @@ class StageContext:
     inputs: dict[str, Path]
     fabric: Any  # lightning.fabric.Fabric
     settings: Any = None  # the stage's own checked Config instance
-    _plugins: dict[str, Any] = field(default_factory=dict)
+    _plugins: dict[tuple, Any] = field(default_factory=dict)
 
     def plugin(self, group: str, **extra: Any) -> Any:
-        """The plugin chosen in ``group``, built once from its checked config."""
-        if group not in self._plugins:
-            self._plugins[group] = schema.build(self.cfg[group], group, **extra)
-        return self._plugins[group]
+        """The plugin chosen in ``group``, built once per set of keyword arguments from its checked config."""
+        key = (group, tuple(sorted(extra.items())))
+        if key not in self._plugins:
+            self._plugins[key] = schema.build(self.cfg[group], group, **extra)
+        return self._plugins[key]
 
 
 class BackendMissing(ConfigError):

@@ -162,6 +162,9 @@ def test_draws_that_do_not_concatenate_follow_the_references_calls(name: str) ->
     network = NoisyTiny(seed=5)
     assert not fast.concatenates(network.train().head, tuple(torch.rand(2, k) for k in (1, 7, 1)),
                                  torch.Generator().manual_seed(0))
+    # rows that hide the masks (all zeros here, a dead ReLU in a real head) must not fool the probe
+    assert not fast.concatenates(network.head, tuple(torch.zeros(2, k) for k in (1, 7, 1)),
+                                 torch.Generator().manual_seed(0))
     network.eval()
     assert_same(*both(name, network, lambda: context(network, 6)))
 
@@ -214,9 +217,14 @@ def stepped_case(pairs: int, n_in: int, n_out: int, seed: int, d_scale: float, t
 
 @pytest.mark.parametrize("n_in", [5, 40, 300])
 @pytest.mark.parametrize("d_scale", [1.0, 1e-4, 1e-8], ids=["far", "mixed", "eps"])
-def test_stepped_outputs_are_the_stepped_layers(n_in: int, d_scale: float) -> None:
+@pytest.mark.parametrize("block", [None, 40], ids=["one-block", "blocks"])
+def test_stepped_outputs_are_the_stepped_layers(n_in: int, d_scale: float, block: int | None,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
     """Every regime of first_step.stepped_outputs (series rows, small columns, rows summed entry by entry,
-    layers narrower than SMALL_COLUMNS) against W + ΔW formed entry by entry in float64."""
+    in blocks of pairs or not, layers narrower than SMALL_COLUMNS) against W + ΔW formed entry by entry
+    in float64."""
+    if block is not None:
+        monkeypatch.setattr(first_step, "ENTRY_FLOATS", block * n_in)
     s, eps = 1e-3, 1e-8
     weight, bias, x_e, x, d = stepped_case(7, n_in, 30, seed=n_in, d_scale=d_scale, tiny_x=3)
     rows, before, after = first_step.stepped_outputs(x_e @ weight.T + bias, x_e, d, x, True, s, eps)
@@ -232,18 +240,48 @@ def test_stepped_outputs_are_the_stepped_layers(n_in: int, d_scale: float) -> No
     assert float((want - (x_e @ weight.T + bias).T.double()).abs().max()) > 100 * 1e-5  # the step is seen
 
 
-def test_mc_dropout_repeats_only_the_layers_from_the_dropout_on() -> None:
-    """ConvNet splits its head at the dropout (DropoutSplit): the hidden layer sees each candidate once."""
+@pytest.mark.parametrize("name", ["medo", "mein"])
+def test_split_heads_lift_each_candidate_once(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """ConvNet splits its head (HeadSplit): the features' share of the hidden layer is computed once per
+    candidate; only the readout (dropout, output layer) is repeated, and the goals' join where they are
+    noisy (MEIN)."""
     network = conv(1, 24, 32, seed=16, hidden=32)
-    seen = []
-    handles = [m.register_forward_hook(lambda m, args, out, name=name: seen.append((name, len(args[0]))))
-               for name, m in (("hidden", network.hidden), ("output", network.output))]
-    c = context(network, 17, n=9)
-    fast.mc_dropout(network, c, 7)
-    for handle in handles:
-        handle.remove()
-    assert sum(n for name, n in seen if name == "hidden") == 9
-    assert sum(n for name, n in seen if name == "output") == 7 * 9 + 4  # + fast.concatenates's probe: 2, 1 + 1
+    seen = {"lift": [], "join": [], "readout": []}
+    for method in seen:
+        def counted(*args, _method=getattr(network, method), _name=method, **kwargs):
+            seen[_name].append(len(args[0]))
+            return _method(*args, **kwargs)
+        monkeypatch.setattr(network, method, counted)
+    SCORERS[name][1](network, context(network, 17, n=9))
+    copies = 7 if name == "medo" else 6
+    assert [n for n in seen["lift"] if n > 2] == [9]  # rows > 2: not fast.is_split's or fast.concatenates's probes
+    assert sum(n for n in seen["join"] if n > 2) == (9 if name == "medo" else copies * 9)
+    assert sum(n for n in seen["readout"] if n > 2) == copies * 9
+
+
+class ScaledConv(ConvNet):
+    """A ConvNet whose head scales its logits, inheriting join and readout that no longer make its head."""
+
+    def head(self, features, g, s, generator=None):
+        return 2.0 * super().head(features, g, s, generator)
+
+
+@pytest.mark.parametrize("layers", [1, 3])
+def test_a_conv_nets_split_is_its_head(layers: int) -> None:
+    network = conv(layers, 48, 64, seed=20).train()
+    f, g, s = torch.rand(5, network.features), torch.rand(5, 7), torch.rand(5, 1)
+    lifted = network.join(network.lift(f), g, s)
+    for seed in (0, 1):  # the same masks from the same generator, in training mode
+        split = network.readout(lifted, torch.Generator().manual_seed(seed))
+        whole = network.head(f, g, s, torch.Generator().manual_seed(seed))
+        assert torch.allclose(split, whole, rtol=1e-5, atol=1e-6)
+
+
+def test_a_split_that_is_not_the_head_is_not_used() -> None:
+    network = ScaledConv(ConvNet.Config(conv_layers=1, input_height=24, input_width=32, hidden=32, dropout=0.5), seed=18)
+    f, g, s = torch.rand(2, network.features), torch.rand(2, 7), torch.rand(2, 1)
+    assert not fast.is_split(network, f, g, s) and fast.is_split(conv(1, 24, 32, seed=18, hidden=32), f, g, s)
+    assert_same(*both("medo", network, lambda: context(network, 19)))
 
 
 def test_head_only_step_moves_the_head_and_keeps_the_trunk() -> None:

@@ -138,3 +138,14 @@ def test_optional_inputs_are_read_when_present_and_rerun_the_stage_when_they_cha
     later = run_pipeline(make_config([*BARE, "stages=[collect,report]", "collect.trials=2"]), tmp_path / "alone",
                          stages)  # a stage it reads was added to the run: the report is written anew, not stale
     assert stages["report"].calls == 3 and later["report"] == {"saw": ["collect"]}
+
+
+def test_a_stage_gets_one_plugin_per_set_of_arguments(tmp_path: Path) -> None:
+    """``ctx.plugin("network", seed=…)``: the same seed gives the same instance, another seed its own network."""
+    from omegaconf import OmegaConf
+
+    node = {"_target_": "graspal.networks.conv.ConvNet", "input_height": 24, "input_width": 32, "conv_layers": 1}
+    ctx = StageContext(OmegaConf.create({"network": node}), None, tmp_path, {}, None)
+    first, again, other = (ctx.plugin("network", seed=s) for s in (1, 1, 2))
+    assert first is again and other is not first
+    assert not all(a.equal(b) for a, b in zip(first.parameters(), other.parameters()))

@@ -220,11 +220,20 @@ def test_report_over_a_sweep_where_everything_failed(tmp_path: Path):
 
 
 def test_a_sweep_over_a_motivator_option_reports_each_value(tmp_path: Path):
-    """``-m motivator=ee motivator.lookahead=full,head``: two rows of Table II, not one row of mixed episodes."""
-    for i, (lookahead, sel) in enumerate([("full", 2.0), ("head", 0.1)] * 2):
-        _query_job(tmp_path / "sweep" / str(i), "ee", i // 2, 0.5, sel, 0.5,
-                   overrides=(f"motivator.lookahead={lookahead}", "query.steps=2"))
+    """``-m motivator=ee motivator.lookahead=full,head``: a row of Table II per value, not one of mixed episodes.
+    The label shows the values the job ran with, one per key, sorted, whatever the overrides' order."""
+    jobs = [("full", 2.0, ("motivator.lookahead=full", "motivator.passes=3")),
+            ("head", 0.1, ("motivator.passes=3", "+motivator.lookahead=x", "motivator.lookahead=head")),
+            ("full", 2.0, ("motivator.passes=3", "motivator.lookahead=full")),
+            ("head", 0.1, ("motivator.lookahead=head", "motivator.passes=3", "query.steps=2"))]
+    for i, (lookahead, sel, overrides) in enumerate(jobs):
+        job = tmp_path / "sweep" / str(i)
+        _query_job(job, "ee", i // 2, 0.5, sel, 0.5, overrides=overrides)
+        config = job / ".hydra" / "config.yaml"
+        config.write_text(config.read_text().replace("_target_: graspal.motivators.Thing",
+                                                     f"_target_: graspal.motivators.Thing\n  lookahead: {lookahead}\n"
+                                                     "  passes: 3"))
     sweep = load_sweep(expand_multirun(tmp_path / "sweep"))
-    assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full", "ee lookahead=head"]
+    assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full passes=3", "ee lookahead=head passes=3"]
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
-    assert "| EE lookahead=full | 2 |" in md and "| EE lookahead=head | 2 |" in md
+    assert "| EE lookahead=full passes=3 | 2 |" in md and "| EE lookahead=head passes=3 | 2 |" in md

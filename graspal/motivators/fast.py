@@ -2,10 +2,11 @@
 
 The conv trunk sees z alone and is deterministic (GraspNetwork), so it runs once per candidate, B at
 a time; what eqs. (3)–(4) vary — dropout masks, goal noise ε_n — enters after it, in the head, which
-runs once over all N (or N_ε) copies of the candidates' features. For MEDO a network split at its
-dropout layer (networks.base.DropoutSplit) also runs the head's layers before the dropout once: only
-the rest is repeated. Each scorer draws from
-``context.generator`` what the reference draws, in the reference's order (see reference.py), so the
+runs once over all N (or N_ε) copies of the candidates' features. A network that splits its head
+(networks.base.HeadSplit) also lifts each candidate's features once; what is repeated is the layers
+from the dropout on (MEDO), and before them the goals' join where the goals are noisy (MEIN; ConvNet:
+8 of the hidden layer's inputs instead of all). Each scorer draws from ``context.generator`` what the
+reference draws, in the reference's order (see reference.py), so the
 scores agree with the reference's to float rounding and leave the generator in the same state.
 """
 
@@ -18,7 +19,7 @@ import torch
 from graspal.motivators import reference
 from graspal.motivators.base import Candidates, QueryContext
 from graspal.motivators.common import entropy, kept_mode, require_dropout
-from graspal.networks.base import GraspNetwork, splits_at_dropout
+from graspal.networks.base import GraspNetwork, offers_head_split
 from graspal.trial import GOAL_SIZE
 
 Head = Callable[..., torch.Tensor]  # network.head (features, g, s) or network.readout (h,), with generator=
@@ -59,14 +60,16 @@ def concatenates(head: Head, x: tuple[torch.Tensor, ...], generator: torch.Gener
 
     A CPU generator's ``torch.rand`` draws element by element, so it does (graspal's dropout and
     TinyNetwork's draw so; ``torch.randn`` does not). Checked on a copy of ``generator``, which is left
-    as it is; the outputs may differ by rounding (a matrix product over one row or two), not more.
+    as it is, with rows of ones and twos shaped like ``x``'s (rows of real inputs may not show a mask:
+    a ReLU off everywhere); the outputs may differ by rounding (a matrix product over one row or two).
     """
+    probe = [torch.ones_like(t[:2]) * torch.tensor([[1.0], [2.0]], dtype=t.dtype, device=t.device) for t in x]
     copy = torch.Generator(device=generator.device)
     with torch.no_grad():
         copy.set_state(generator.get_state())
-        together = head(*(t[:2] for t in x), generator=copy)
+        together = head(*probe, generator=copy)
         copy.set_state(generator.get_state())
-        apart = torch.cat([head(*(t[i:i + 1] for t in x), generator=copy) for i in (0, 1)])
+        apart = torch.cat([head(*(t[i:i + 1] for t in probe), generator=copy) for i in (0, 1)])
     return torch.allclose(together, apart, rtol=1e-4, atol=1e-6)
 
 
@@ -79,13 +82,35 @@ def head_in_draw_order(head: Head, x: tuple[torch.Tensor, ...], generator: torch
     return head(*x, generator=generator)
 
 
+def is_split(network: GraspNetwork, f: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> bool:
+    """Whether ``network`` splits its head (networks.base.HeadSplit) and, in eval mode on these rows,
+    readout(join(lift(f), g, s)) is its head: a subclass that overrides ``head`` but inherits the split is
+    not taken at its word."""
+    if not offers_head_split(network):
+        return False
+    with kept_mode(network), torch.no_grad():
+        network.eval()
+        split = network.readout(network.join(network.lift(f), g, s))
+        return torch.allclose(split, network.head(f, g, s), rtol=1e-5, atol=1e-6)
+
+
+def split_head(network: GraspNetwork) -> Head:
+    """readout(join(u, g, s)) of a HeadSplit network: its head on lifted features u = lift(f)."""
+
+    def head(u: torch.Tensor, g: torch.Tensor, s: torch.Tensor, generator: torch.Generator | None = None):
+        return network.readout(network.join(u, g, s), generator)
+
+    return head
+
+
 def repeated_heads(network: GraspNetwork, context: QueryContext, copies: int, noise: torch.Tensor | None = None,
                    generator: torch.Generator | None = None) -> torch.Tensor:
     """Entropies (copies, n) of the head over ``copies`` repeats of the candidates' trunk features.
 
     Copy c is one pass of the reference over U_s (B rows per forward): ``noise`` (copies·n, 7) is added
-    to its goals (eq. 4); ``generator`` draws its dropout masks (eq. 3), pass by pass, in order. Without
-    noise, a network split at its dropout (DropoutSplit) joins the goals once and repeats the readout.
+    to its goals (eq. 4); ``generator`` draws its dropout masks (eq. 3), pass by pass, in order. A network
+    that splits its head (HeadSplit) lifts the features once and repeats only the goals' join (with
+    noise) and the readout.
     """
     candidates = context.candidates
     n = len(candidates)
@@ -94,8 +119,10 @@ def repeated_heads(network: GraspNetwork, context: QueryContext, copies: int, no
     g, s = goals(candidates)
     with torch.no_grad():
         f = features(network, candidates, context.batch_size)
-        split = noise is None and splits_at_dropout(network)
-        head, once = (network.readout, (network.join(f, g, s),)) if split else (network.head, (f, g, s))
+        head, once = network.head, (f, g, s)
+        if is_split(network, f[:2], g[:2], s[:2]):  # noise on g: lift once; else join once too
+            head, once = ((split_head(network), (network.lift(f), g, s)) if noise is not None
+                          else (network.readout, (network.join(network.lift(f), g, s),)))
         per_call = max(1, MAX_ROWS // n)  # whole passes per head call, so draws stay in order
         out = []
         for first in range(0, copies, per_call):

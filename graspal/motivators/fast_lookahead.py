@@ -14,9 +14,9 @@ forwards U_e through the copy. For M_G = 1 (000 §IV-D) this module instead
 3. forwards U_e through every updated copy: "full" by torch.func (vmap of functional_call over pairs:
    2·|U_s|·|U_e| trunk forwards, the reference's own FLOP floor, less its copies, optimisers and
    backward passes); "head" in closed form (:func:`head_entropies`): U_e's features are fixed, only
-   the head runs; its first layer's step is applied without forming it, as a few vectors shared by
-   every row (first_step.stepped_outputs), and the second layer takes the rows the step did not move
-   from U_e's own outputs.
+   the head runs; its first layer's step is applied mostly without forming it, as a few vectors
+   shared by every row (first_step.stepped_outputs), and the second layer takes the rows the step did
+   not move from U_e's own outputs.
 
 This needs a head that is an MLP on its first layer's input (nn.Linear layers with ReLU between them
 in eval mode, every head parameter in them: ConvNet's, PooledMLP's, TinyNetwork's). Where it is not,
@@ -43,7 +43,7 @@ from graspal.motivators.first_step import first_step, step, stepped_outputs
 from graspal.networks.base import GraspNetwork
 
 # Work per batched call, in floats of its largest intermediate; measured best on conv3, 120×160, 2 threads.
-HEAD_FLOATS = 1 << 23  # pairs × out × |U_e| of the first layer per closed-form chunk ("head": 512 pairs)
+HEAD_FLOATS = 1 << 23  # pairs × max(out·|U_e|, 8·in) floats of the first layer per closed-form chunk (conv3: 512)
 TRUNK_FLOATS = 1 << 23  # candidates × 16·H·W activations per vmapped trunk VJP (27 candidates)
 FULL_FLOATS = 1 << 22  # pairs × |U_e|·H·W depth per vmapped forward of U_e ("full": 3 pairs; more is slower)
 
@@ -137,7 +137,7 @@ def head_entropies(layers: list[nn.Linear], pairs: Pairs, x_e: torch.Tensor, out
     takes the unmoved rows from ``out_e``, shared by every pair, and only the moved ones pair by pair.
     """
     first = layers[0]
-    chunk = max(1, HEAD_FLOATS // (first.out_features * len(x_e)))
+    chunk = max(1, HEAD_FLOATS // max(first.out_features * len(x_e), 8 * first.in_features))
     out = []
     for start in range(0, len(pairs.grads[0]), chunk):
         part = slice(start, start + chunk)

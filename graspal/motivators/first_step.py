@@ -10,8 +10,9 @@ nearly a sign:
 
 and every term of that series is a product of a function of row j and one of column k. So on U_e,
 ΔW_j·x' = −s·sign(d_j)·Σ_q a_jq·b_q(x') is a handful of vectors b_q shared by all rows. The series is
-used only where it converges fast (r ≤ RATIO on the whole row); the rest is summed entry by entry:
-the SMALL_COLUMNS smallest nonzero |x_k| of each pair, and the rows too small for the series.
+used only where it converges fast (r ≤ RATIO on every column of the row but the pair's SMALL_COLUMNS
+of least nonzero |x_k|); the rest is summed entry by entry: those small columns, and the moving rows
+whose |d_j| is too small for the series (for a confident network's likely label, most of them).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from graspal.motivators.common import optimizer
 RATIO = 0.01  # the series runs on rows where r = ε'/|d_j·x_k| ≤ RATIO for every column it covers
 TAIL = 1e-8  # its terms stop when r^(q+1) ≤ TAIL: each entry's φ is then exact to TAIL, below float32's 6e-8
 SMALL_COLUMNS = 16  # per pair, the columns of least nonzero |x_k|, summed exactly (they would bound r)
+ENTRY_FLOATS = 1 << 22  # pairs × rows × in of one entry-by-entry block (bounds memory: 16 MB of floats)
 
 
 def first_step(rule: UpdateRule) -> tuple[float, float] | None:
@@ -36,7 +38,7 @@ def first_step(rule: UpdateRule) -> tuple[float, float] | None:
     """
     opt = optimizer(rule.optimizer, rule.lr, [torch.zeros(1, requires_grad=True)])
     h = opt.param_groups[0]
-    if h.get("weight_decay", 0.0) or h.get("maximize", False):
+    if h.get("weight_decay", 0.0) or h.get("maximize", False) or not h.get("eps", 0.0) > 0:
         return None
     if isinstance(opt, torch.optim.Adam) and not h["amsgrad"]:
         return float(h["lr"]), float(h["eps"])
@@ -99,7 +101,9 @@ def stepped_outputs(out_e: torch.Tensor, x_e: torch.Tensor, d: torch.Tensor, x: 
     # Entry by entry: the small columns of far rows, and every column of the other moving rows.
     after.baddbmm_(phi((d * far)[:, :, None] * x.gather(1, small)[:, None, :], eps), x_e.T[small], alpha=-s)
     near, valid = packed((ad > 0) & ~far)
-    if near.shape[1]:
-        slow = phi((d.gather(1, near) * valid)[:, :, None] * x[:, None, :], eps) @ x_e.T
-        after.scatter_add_(1, near[:, :, None].expand_as(slow), -s * slow)
+    block = max(1, ENTRY_FLOATS // max(1, near.shape[1] * x.shape[1]))
+    for i in range(0, len(x) if near.shape[1] else 0, block):
+        b = slice(i, i + block)
+        slow = phi((d[b].gather(1, near[b]) * valid[b])[:, :, None] * x[b, None, :], eps) @ x_e.T
+        after[b].scatter_add_(1, near[b, :, None].expand_as(slow), -s * slow)
     return rows, before, after

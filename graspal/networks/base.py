@@ -2,9 +2,9 @@
 
 The conv trunk sees only the depth image z; goals g and head angle s join after it (000 §IV-B).
 Splitting ``trunk`` from ``head`` lets motivators run the deterministic trunk once and repeat only
-the head (MC dropout, input noise on g). A network whose head has a dropout layer may split the head
-again at it (:class:`DropoutSplit`), so that MC dropout (000 eq. 3) repeats only the layers from the
-dropout on.
+the head (MC dropout, input noise on g). A network may split its head further (:class:`HeadSplit`):
+the share of the features, once per candidate; the goals' join; the layers from the first dropout on.
+MC dropout (000 eq. 3) and input noise (eq. 4) then repeat only what their draws change.
 """
 
 from __future__ import annotations
@@ -45,17 +45,23 @@ class GraspNetwork(Protocol):
         """Architecture name and input size, stored with checkpoints to refuse mismatched loads."""
 
 
-class DropoutSplit(Protocol):
-    """Optional: ``head(f, g, s, generator) = readout(join(f, g, s), generator)``, split at the head's first
-    dropout layer. ``join`` is deterministic in either mode; all of the head's randomness is in ``readout``."""
+class HeadSplit(Protocol):
+    """Optional: ``head(f, g, s, generator) = readout(join(lift(f), g, s), generator)`` up to rounding.
 
-    def join(self, features: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
-        """Features (B, F), goals (B, 7), head angle (B, 1) → the first dropout layer's input (B, J)."""
+    ``lift`` sees the features alone and ``join`` adds the goals and head angle; both are deterministic
+    in either mode. All of the head's randomness is in ``readout``, which starts at its first dropout.
+    """
+
+    def lift(self, features: torch.Tensor) -> torch.Tensor:
+        """Features (B, F) → what of the head depends on them alone (B, U)."""
+
+    def join(self, u: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """lift(features) (B, U), goals (B, 7), head angle (B, 1) → the first dropout layer's input (B, J)."""
 
     def readout(self, h: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         """The first dropout layer's input (B, J) → logits (B, 2), dropout drawn as ``head`` draws it."""
 
 
-def splits_at_dropout(network: GraspNetwork) -> bool:
-    """Whether ``network`` offers :class:`DropoutSplit`."""
-    return callable(getattr(network, "join", None)) and callable(getattr(network, "readout", None))
+def offers_head_split(network: GraspNetwork) -> bool:
+    """Whether ``network`` has the methods of :class:`HeadSplit`."""
+    return all(callable(getattr(network, name, None)) for name in ("lift", "join", "readout"))

@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import torch
 from torch import nn
+from torch.nn import functional as F
 from torch.nn.utils import skip_init
 
 from graspal.networks.layers import conv_output, dropout, normalise_depth
@@ -122,11 +123,18 @@ class ConvNet(nn.Module):
         x = normalise_depth(z, c.depth_fill, c.depth_min, c.depth_max).unsqueeze(1)
         return self.convs(x).flatten(1)
 
-    def join(self, features: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
-        """Features (B, F), goals (B, 7), head angle (B, 1) → the hidden layer's ReLU output (B, hidden)."""
-        g = (g - self.goal_offset) / self.goal_scale
-        s = (s - self.config.head_offset) / self.config.head_scale
-        return torch.relu(self.hidden(torch.cat([features, g, s], dim=1)))
+    def scaled(self, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """[g', s'] (B, 8): goals and head angle scaled as Config says, the head's inputs beside the features."""
+        return torch.cat([(g - self.goal_offset) / self.goal_scale,
+                          (s - self.config.head_offset) / self.config.head_scale], dim=1)
+
+    def lift(self, features: torch.Tensor) -> torch.Tensor:
+        """Features (B, F) → their share W_f·f + b of the hidden layer's pre-activation (B, hidden)."""
+        return F.linear(features, self.hidden.weight[:, :self.features], self.hidden.bias)
+
+    def join(self, u: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """lift(f) (B, hidden), goals (B, 7), head angle (B, 1) → the hidden layer's ReLU output (B, hidden)."""
+        return torch.relu(u + F.linear(self.scaled(g, s), self.hidden.weight[:, self.features:]))
 
     def readout(self, h: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         """The hidden layer's output (B, hidden) → logits (B, 2): dropout (training mode only), output layer."""
@@ -139,9 +147,10 @@ class ConvNet(nn.Module):
         """Features (B, F), goals (B, 7), head angle (B, 1) → logits (B, 2) over γ ∈ {0, 1}.
 
         Dropout is active exactly in training mode; its masks come from ``generator``, or from the
-        network's own seeded generator when none is given. readout(join(…)): split at the dropout layer.
+        network's own seeded generator when none is given. The same function as
+        readout(join(lift(features), g, s)) up to rounding, computed as one hidden layer (HeadSplit).
         """
-        return self.readout(self.join(features, g, s), generator)
+        return self.readout(torch.relu(self.hidden(torch.cat([features, self.scaled(g, s)], dim=1))), generator)
 
     def forward(self, z: torch.Tensor, g: torch.Tensor, s: torch.Tensor,
                 generator: torch.Generator | None = None) -> torch.Tensor:

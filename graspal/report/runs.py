@@ -117,11 +117,28 @@ def _choice(config: Any, choices: Any, group: str) -> str | None:
     return target.rsplit(".", 1)[-1] if isinstance(target, str) else None
 
 
-def _option_overrides(runtime: Any, group: str) -> list[str]:
-    """``key=value`` of the job's ``group.key=value`` command-line overrides, in order."""
+def _option_overrides(config: Any, runtime: Any, group: str) -> list[str]:
+    """The job's command-line overrides of ``group``'s options as ``key=value`` (the value it ran with) or
+    ``~key`` (deleted), sorted by key, one per key: what tells the jobs of a sweep over an option apart."""
     task = OmegaConf.select(runtime, "hydra.overrides.task", default=None) if runtime is not None else None
-    prefix = f"{group}."
-    return [o.lstrip("+~")[len(prefix):] for o in task or [] if o.lstrip("+~").startswith(prefix)]
+    prefix, deleted, keys = f"{group}.", set(), set()
+    for override in task or []:
+        text = str(override)
+        bare = text.lstrip("+~")
+        if bare.startswith(prefix):
+            key = bare[len(prefix):].split("=", 1)[0]
+            keys.add(key)
+            if text.startswith("~"):
+                deleted.add(key)
+            else:
+                deleted.discard(key)
+
+    def shown(key: str) -> str:
+        value = OmegaConf.select(config, prefix + key, default=None)
+        value = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
+        return f"{key}={value if isinstance(value, str) else json.dumps(value)}".replace("|", "/")  # "|": tables
+
+    return [f"~{key}" if key in deleted else shown(key) for key in sorted(keys)]
 
 
 def read_job(path: Path) -> Job:
@@ -136,7 +153,7 @@ def read_job(path: Path) -> Job:
         choices = OmegaConf.select(runtime, "hydra.runtime.choices") if runtime is not None else None
         motivator, network = _choice(config, choices, "motivator"), _choice(config, choices, "network")
         if motivator is not None:
-            motivator = " ".join([motivator, *_option_overrides(runtime, "motivator")])
+            motivator = " ".join([motivator, *_option_overrides(config, runtime, "motivator")])
         seed = OmegaConf.select(config, "seed", default=None)
     except Exception as err:  # yaml and omegaconf raise many types; any of them means unreadable
         raise RunError(f"{path / '.hydra'}: unreadable config ({err})") from None
