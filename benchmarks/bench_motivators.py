@@ -2,11 +2,12 @@
 
 ConvNet conv3 with dropout on 120×160 depth, |U_s| = 200, N = 30, N_ε = 30, |U_e| = 64, B = 128,
 Adam at 1e-4 with M_G = 1. Each scorer runs on a fresh copy of the same context (the same generator
-seed), once to warm up and then ``--repeats`` times, reference and fast in alternation; the table gives
-medians of wall time, the reference's time over the fast one's (also in CPU time, which other
-processes on a shared machine disturb less), the fast time over fast ME's, and whether both chose the
-same x* (with the largest score difference). Other processes only ever slow a repeat down, hence
-medians and alternation; the load average is printed with the table. Below it: the floor of
+seed), once to warm up and then ``--repeats`` times, reference, fast and fast ME in alternation; the
+table gives medians of wall time, the reference's time over the fast one's (also in CPU time, which
+other processes on a shared machine disturb less), the fast time over fast ME's of the same
+alternation (a shared machine's speed drifts between rows), and whether both chose the same x* (with
+the largest score difference). Other processes only ever slow a repeat down, hence medians and
+alternation; the load average is printed with the table. Below it: the floor of
 lookahead=full, 2·|U_s| forwards of U_e through the network without grad, which no implementation of
 000's full look-ahead can go under.
 
@@ -70,18 +71,19 @@ def timed(scorer: Scorer, net: ConvNet, make: Callable[[], QueryContext]) -> tup
 
 
 def side_by_side(ref: Scorer, quick: Scorer, net: ConvNet, make: Callable[[], QueryContext], ref_repeats: int,
-                 repeats: int) -> tuple[tuple[float, float], tuple[float, float], torch.Tensor, torch.Tensor]:
-    """Median (wall, CPU) seconds of the reference and of the fast scorer, timed in alternation after a
-    warm-up each, and their scores."""
+                 repeats: int) -> tuple[list[tuple[float, float]], torch.Tensor, torch.Tensor]:
+    """Median (wall, CPU) seconds of the reference, the fast scorer and fast ME, timed in alternation after
+    a warm-up each, and the scores of the reference and the fast scorer."""
     s_ref, s_fast = ref(net, make()), quick(net, make())
-    t_ref, t_fast = [], []
+    baseline = MOTIVATORS["ME"][1]
+    baseline(net, make())
+    times: list[list[tuple[float, float]]] = [[], [], []]
     for k in range(max(ref_repeats, repeats)):
-        if k < ref_repeats:
-            t_ref.append(timed(ref, net, make))
-        if k < repeats:
-            t_fast.append(timed(quick, net, make))
-    medians = [tuple(statistics.median(column) for column in zip(*times)) for times in (t_ref, t_fast)]
-    return medians[0], medians[1], s_ref, s_fast
+        for scorer, into, count in ((ref, times[0], ref_repeats), (quick, times[1], repeats),
+                                    (baseline, times[2], repeats)):
+            if k < count:
+                into.append(timed(scorer, net, make))
+    return [tuple(statistics.median(column) for column in zip(*t)) for t in times], s_ref, s_fast
 
 
 def full_floor(net: ConvNet, context: QueryContext) -> float:
@@ -114,18 +116,18 @@ def main() -> None:
     rows = []
     for name in args.only:
         ref, quick = MOTIVATORS[name]
-        t_ref, t_fast, s_ref, s_fast = side_by_side(ref, quick, net, make,
-                                                    args.slow_repeats if name in SLOW else args.repeats, args.repeats)
+        (t_ref, t_fast, t_me), s_ref, s_fast = side_by_side(ref, quick, net, make,
+                                                            args.slow_repeats if name in SLOW else args.repeats,
+                                                            args.repeats)
         same = int(torch.argmax(s_ref)) == int(torch.argmax(s_fast))
-        rows.append((name, t_ref, t_fast, same, float((s_ref - s_fast).abs().max())))
-    me_fast = next((t[0] for name, _, t, _, _ in rows if name == "ME"), float("nan"))
+        rows.append((name, t_ref, t_fast, t_me, same, float((s_ref - s_fast).abs().max())))
     print("\n| motivator | reference s/query | fast s/query | reference / fast | fast / ME (fast) | "
           "reference / fast, CPU time | same x* | max |Δscore| |")
     print("|---|---:|---:|---:|---:|---:|:---:|---:|")
-    for name, t_ref, t_fast, same, diff in rows:
+    for name, t_ref, t_fast, t_me, same, diff in rows:
         print(f"| {name} | {t_ref[0]:.4f} | {t_fast[0]:.4f} | {t_ref[0] / t_fast[0]:.1f}× | "
-              f"{t_fast[0] / me_fast:.2f} | {t_ref[1] / t_fast[1]:.1f}× | {'yes' if same else 'NO'} | {diff:.1e} |")
-    full = next((t[0] for name, _, t, _, _ in rows if name == "EE"), None)
+              f"{t_fast[0] / t_me[0]:.2f} | {t_ref[1] / t_fast[1]:.1f}× | {'yes' if same else 'NO'} | {diff:.1e} |")
+    full = next((t[0] for name, _, t, _, _, _ in rows if name == "EE"), None)
     if full is not None:
         floor = full_floor(net, make())
         print(f"\nfloor of lookahead=full (2·|U_s| = 400 no-grad forwards of U_e): {floor:.3f} s; "

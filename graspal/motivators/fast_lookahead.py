@@ -43,7 +43,7 @@ from graspal.motivators.first_step import first_step, step, stepped_outputs
 from graspal.networks.base import GraspNetwork
 
 # Work per batched call, in floats of its largest intermediate; measured best on conv3, 120×160, 2 threads.
-HEAD_FLOATS = 1 << 23  # pairs × max(out·|U_e|, 8·in) floats of the first layer per closed-form chunk (conv3: 512)
+HEAD_FLOATS = 1 << 21  # pairs × max(out·|U_e|, 8·in) floats per closed-form chunk (conv3: 128 pairs, cache-sized)
 TRUNK_FLOATS = 1 << 23  # candidates × 16·H·W activations per vmapped trunk VJP (27 candidates)
 FULL_FLOATS = 1 << 22  # pairs × |U_e|·H·W depth per vmapped forward of U_e ("full": 3 pairs; more is slower)
 

@@ -77,27 +77,33 @@ def stepped_outputs(out_e: torch.Tensor, x_e: torch.Tensor, d: torch.Tensor, x: 
     """
     rows, valid = packed(d != 0)
     d = d.gather(1, rows) * valid  # padding rows: d_j = 0, no step
-    n_in = x.shape[1]
-    key = torch.where(x == 0, math.inf, x.abs())
-    least = key.topk(min(SMALL_COLUMNS + 1, n_in), dim=1, largest=False)
-    small = least.indices[:, :SMALL_COLUMNS]  # (p, S): summed exactly
-    t = least.values[:, -1] if n_in > SMALL_COLUMNS else torch.full_like(x[:, 0], math.inf)
-    rest = x.scatter(1, small, 0.0)  # the series' columns, |x_k| ≥ t or 0
+    ax = x.abs()
+    if x.shape[1] > SMALL_COLUMNS:
+        least = ax.masked_fill(ax == 0, math.inf).topk(SMALL_COLUMNS + 1, dim=1, largest=False)
+        small, t = least.indices[:, :SMALL_COLUMNS], least.values[:, -1]  # t: the least |x_k| left to the series
+    else:
+        small = torch.arange(x.shape[1], device=x.device).expand(len(x), -1)
+        t = torch.full_like(x[:, 0], math.inf)
     ad = d.abs()
-    far = (ad > 0) & (ad * t[:, None] >= eps / RATIO)  # r ≤ RATIO on every column of `rest`
-    # Far rows, columns of `rest`: sign(d_j)·Σ_q (−ρ_j)^q·Σ_k sign(x_k)·(t/|x_k|)^q·x'_k, ρ_j = ε'/(|d_j|·t) ≤ RATIO
-    # (q = 0 is the sign term, q ≥ 1 the series of −c_jk); (t/|x_k|) ≤ 1 keeps every factor in range.
+    far = (ad > 0) & (ad * t[:, None] >= eps / RATIO)  # r ≤ RATIO on every column left to the series
+    # Far rows: sign(d_j)·Σ_q (−ρ_j)^q·Σ_k sign(x_k)·(t/|x_k|)^q·x'_k over the series' columns, ρ_j = ε'/(|d_j|·t)
+    # ≤ RATIO (q = 0 is the sign term, q ≥ 1 the series of −c_jk); t/|x_k| ≤ 1 keeps every factor in range.
     rho = torch.where(far, eps / (ad * t[:, None]), 0.0)
     r_max = float(rho.max()) if bool(far.any()) else 0.0
     terms = max(1, math.ceil(math.log(TAIL) / math.log(r_max))) if r_max > 0 else 1
-    columns, coefficients = [rest.sign()], [(d.sign() * far)[:, :, None]]
-    ratio = torch.where(rest == 0, 0.0, t[:, None] / rest.abs().clamp_min(torch.finfo(x.dtype).tiny))
-    for _ in range(1, terms):
-        columns.append(columns[-1] * ratio)
-        coefficients.append(coefficients[-1] * -rho[:, :, None])
+    column = x.sign().scatter_(1, small, 0.0)
+    basis = [column @ x_e.T]  # (p, E) per term
+    if terms > 1:
+        ratio = (torch.where(torch.isfinite(t), t, 0.0)[:, None] / ax).masked_fill_(ax == 0, 0.0).scatter_(1, small, 0.0)
+        for _ in range(1, terms):
+            column = column * ratio
+            basis.append(column @ x_e.T)
+    coefficients = (d.sign() * far)[:, :, None] * (-rho[:, :, None]) ** torch.arange(terms, device=d.device)
+    if bias:  # Δb_j = −s·φ(d_j): one more term, of ones
+        basis.append(torch.ones_like(basis[0]))
+        coefficients = torch.cat([coefficients, phi(d, eps)[:, :, None]], dim=2)
     before = out_e.T[rows]  # (p, r, E)
-    after = torch.baddbmm(before + step(d, s, eps)[:, :, None] if bias else before, torch.cat(coefficients, dim=2),
-                          torch.stack(columns, dim=1) @ x_e.T, alpha=-s)
+    after = torch.baddbmm(before, coefficients, torch.stack(basis, dim=1), alpha=-s)
     # Entry by entry: the small columns of far rows, and every column of the other moving rows.
     after.baddbmm_(phi((d * far)[:, :, None] * x.gather(1, small)[:, None, :], eps), x_e.T[small], alpha=-s)
     near, valid = packed((ad > 0) & ~far)
