@@ -125,8 +125,10 @@ def main() -> None:
           "reference / fast, CPU time | same x* | max |Δscore| |")
     print("|---|---:|---:|---:|---:|---:|:---:|---:|")
     for name, t_ref, t_fast, t_me, same, diff in rows:
-        print(f"| {name} | {t_ref[0]:.4f} | {t_fast[0]:.4f} | {t_ref[0] / t_fast[0]:.1f}× | "
-              f"{t_fast[0] / t_me[0]:.2f} | {t_ref[1] / t_fast[1]:.1f}× | {'yes' if same else 'NO'} | {diff:.1e} |")
+        one = MOTIVATORS[name][0] is MOTIVATORS[name][1]  # Random: one draw, one scorer for both
+        ratio, cpu = ("same scorer",) * 2 if one else (f"{t_ref[0] / t_fast[0]:.1f}×", f"{t_ref[1] / t_fast[1]:.1f}×")
+        print(f"| {name} | {t_ref[0]:.4f} | {t_fast[0]:.4f} | {ratio} | {t_fast[0] / t_me[0]:.2f} | {cpu} | "
+              f"{'yes' if same else 'NO'} | {diff:.1e} |")
     full = next((t[0] for name, _, t, _, _, _ in rows if name == "EE"), None)
     if full is not None:
         floor = full_floor(net, make())
