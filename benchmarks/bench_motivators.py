@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import sys
 import time
 from collections.abc import Callable
 
@@ -121,6 +122,8 @@ def main() -> None:
                                                             args.repeats)
         same = int(torch.argmax(s_ref)) == int(torch.argmax(s_fast))
         rows.append((name, t_ref, t_fast, t_me, same, float((s_ref - s_fast).abs().max())))
+        print(f"measured {name}: reference {t_ref[0]:.4f} s, fast {t_fast[0]:.4f} s per query "
+              f"({len(rows)}/{len(args.only)})", file=sys.stderr, flush=True)
     print("\n| motivator | reference s/query | fast s/query | reference / fast | fast / ME (fast) | "
           "reference / fast, CPU time | same x* | max |Δscore| |")
     print("|---|---:|---:|---:|---:|---:|:---:|---:|")
