@@ -55,19 +55,24 @@ def batch(net: ConvNet, size: int) -> tuple[torch.Tensor, ...]:
     return z, g, 0.3 * torch.rand(size, 1, generator=gen), torch.randint(0, 2, (size,), generator=gen)
 
 
+def train_rate(net: ConvNet, seconds: float) -> float:
+    """Training samples/s of ``net``: the query stage's TorchUpdate steps (Adam, α = 1e-4) on one batch."""
+    z, g, s, y = batch(net, BATCH)
+    update = TorchUpdate(net, "adam", 1e-4, BATCH)
+    pool, rows, generator = Pool(z=z, g=g, s=s, y=y), np.arange(BATCH), torch.Generator().manual_seed(0)
+    return BATCH * rate(lambda: update(net, pool, rows, 1, generator), seconds)
+
+
 def measure(layers: int, seconds: float) -> dict:
     net = ConvNet(ConvNet.Config(conv_layers=layers))
-    z, g, s, y = batch(net, BATCH)
+    z, g, s, _ = batch(net, BATCH)
     net.eval()
 
     def infer() -> None:
         with torch.no_grad():
             net(z, g, s)
 
-    update = TorchUpdate(net, "adam", 1e-4, BATCH)
-    pool, rows, generator = Pool(z=z, g=g, s=s, y=y), np.arange(BATCH), torch.Generator().manual_seed(0)
-    return {"flops": net.flops(), "infer": BATCH * rate(infer, seconds),
-            "train": BATCH * rate(lambda: update(net, pool, rows, 1, generator), seconds)}
+    return {"flops": net.flops(), "infer": BATCH * rate(infer, seconds), "train": train_rate(net, seconds)}
 
 
 def main() -> None:

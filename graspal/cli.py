@@ -1,4 +1,4 @@
-"""The `graspal` command: a Hydra app running the pipeline, and `graspal report DIR…`."""
+"""The `graspal` command: a Hydra app running the pipeline, `graspal report DIR…` and `graspal learnability RUN`."""
 
 from __future__ import annotations
 
@@ -44,8 +44,11 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
         sys.exit(2)
     print(f"graspal: results in {root}")
     for stage, metrics in results.items():
-        shown = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in metrics.items())
+        shown = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                          for k, v in metrics.items() if k != "warnings")
         print(f"  {stage}: {shown}")
+        for warning in metrics.get("warnings", []):  # e.g. train's "the network has learned nothing"
+            print(f"  {stage}: WARNING: {warning}")
     return results
 
 
@@ -55,4 +58,8 @@ def main() -> None:
         from graspal.report.cli import main as report_main
 
         sys.exit(report_main(sys.argv[2:]))
+    if len(sys.argv) > 1 and sys.argv[1] == "learnability":
+        from graspal.diagnostics.cli import main as learnability_main
+
+        sys.exit(learnability_main(sys.argv[2:]))
     app()

@@ -11,6 +11,7 @@ from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from graspal.evaluation.significance import TESTS
 from graspal.query.config import QueryConfig
 from graspal.schema import require
 from graspal.training.config import TrainConfig
@@ -32,12 +33,12 @@ class CollectConfig:
 
     trials: int = 60  # N trials in all (training scenes and novel-object scenes)
     test_fraction: float = 0.25  # share of the N trials set on novel test objects (000: 127 of 512)
-    workers: int = 1  # K parallel workers, one backend client and one MCAP shard each
+    workers: int = 1  # K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)
 
     def __post_init__(self) -> None:
         require(self.trials > 0, "trials", self.trials, "a positive number of trials")
         require(0.0 <= self.test_fraction < 1.0, "test_fraction", self.test_fraction, "a fraction in [0, 1)")
-        require(self.workers > 0, "workers", self.workers, "a positive number of workers")
+        require(self.workers >= 0, "workers", self.workers, "a number of workers, or 0 for one per core")
 
 
 @dataclass
@@ -57,10 +58,13 @@ class ReportConfig:
     """report: curves, ALC tables and significance of this run (or of a sweep with `graspal report`)."""
 
     query_times: list[float] = field(default_factory=lambda: [30.0, 1.0])  # t of Q_t in seconds (000: 30, 1)
+    test: str = "unpaired"  # Table I's test: "unpaired" (000's randomization test) or "paired" (sign flips over seeds)
+    count_update: bool = False  # Q_t adds the network's update to CT (named Q_t+update; 000's Q_t does not)
 
     def __post_init__(self) -> None:
         for t in self.query_times:
             require(t >= 0, "query_times", self.query_times, "non-negative seconds per query")
+        require(self.test in TESTS, "test", self.test, f"one of {', '.join(TESTS)}")
 
 
 @dataclass

@@ -86,7 +86,7 @@ def record_inputs(inputs: dict[str, Path]) -> dict[str, str]:
 def check_plugins(cfg: DictConfig) -> None:
     """Every chosen plugin's node against its class's schema."""
     for group in PLUGIN_GROUPS:
-        if cfg.get(group) is not None:
+        if cfg.get(group) is not None and (group != "backend" or schema.chosen(cfg, group)):
             schema.check(cfg[group], group)
 
 
@@ -98,7 +98,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
     if unknown:
         raise ConfigError(f"stages={names}: unknown stage {unknown[0]!r}; expected some of {list(stages)}")
     chosen = [stages[n] for n in names]
-    if any(s.needs_backend for s in chosen) and cfg.get("backend") is None:
+    if any(s.needs_backend for s in chosen) and not schema.chosen(cfg, "backend"):
         needing = [s.name for s in chosen if s.needs_backend]
         raise BackendMissing(
             f"stages {needing} need a backend: choose one with +backend=<{'|'.join(backend_options)}>,"

@@ -25,6 +25,13 @@ class ConfigError(InputError):
     """A config value is missing, of the wrong type, out of range or unknown."""
 
 
+def chosen(cfg: Any, group: str) -> bool:
+    """Whether ``group`` names a plugin: its node has a ``_target_``. A node of options alone is the settings
+    a preset gives for when the group is chosen (wong2016's fixed goal for any ``+backend=``)."""
+    node = cfg.get(group)
+    return node is not None and OmegaConf.select(node, "_target_", default=None) is not None
+
+
 def require(ok: bool, key: str, value: Any, expected: str) -> None:
     """Raise :class:`ConfigError` naming ``key``, ``value`` and what was ``expected`` unless ``ok``."""
     if not ok:

@@ -42,8 +42,8 @@ def make_config() -> Callable[[list[str] | None], DictConfig]:
 def collected(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A run with 40 collected and labelled pybullet trials (30 training scenes, 10 novel-object scenes)."""
     root = tmp_path_factory.mktemp("collected")
-    cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=40", "label.train_frames=6",
-                       "label.test_frames=4"])
+    cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=40", "collect.workers=1",
+                       "label.train_frames=6", "label.test_frames=4"])
     run_pipeline(cfg, root, BUILTIN_STAGES)
     return root
 

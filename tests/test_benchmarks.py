@@ -16,3 +16,25 @@ def test_the_motivator_benchmark_prints_its_table() -> None:
     assert [row.split(" | ")[0] for row in rows] == ["| ME", "| MEDO", "| Random"]
     assert all(row.split(" | ")[6] == "yes" for row in rows)  # the same x* as the reference
     assert rows[2].split(" | ")[3] == "same scorer"
+
+
+def test_the_query_benchmark_prints_each_part_beside_its_floor() -> None:
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_query.py"), "--threads", "1",
+                          "--repeats", "1", "--labelled", "20", "--minibatch", "16", "--steps", "2", "--test", "40", "--subset", "16",
+                          "--evaluation", "4", "--batch", "16", "--height", "60", "--width", "80", "--seconds", "0.1"],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| ") and not line.startswith("| part")]
+    assert [r[0] for r in rows[:4]] == ["| update", "| test accuracy", "| selection (ME)", "| sum"]
+    assert all(float(r[1]) > 0 and float(r[2]) > 0 and float(r[3].rstrip(" |")) > 0 for r in rows)
+    assert "| denormals flushed to zero" in out and "| one pass of 40" in out
+    assert "predict the same γ on every test sample: yes" in out
+    assert "bf16 autocast: skipped: this CPU has no AMX" in out or "bf16 drift: x*" in out
+
+
+def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_train.py"), "--epochs", "1", "--trials", "4",
+                          "--frames", "4", "--repeats", "1", "--seconds", "0.2", "--threads", "1"],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| conv")]
+    assert [row[0] for row in rows] == ["| conv1", "| conv3"]
+    assert all(row[1] == "16" and row[2] == "4" and float(row[6].rstrip(" |")) > 0 for row in rows)

@@ -16,6 +16,7 @@ from graspal.evaluation import (
     mean_curve,
     mean_filter,
     mean_std,
+    paired_test,
     pairwise,
     randomization_test,
     settings,
@@ -24,12 +25,14 @@ from graspal.evaluation import (
 )
 
 
-def curve(accuracy, selection, update) -> LearningCurve:
-    return LearningCurve(np.array(accuracy, float), np.array(selection, float), np.array(update, float))
+def curve(accuracy, selection, update, robot=None) -> LearningCurve:
+    robot = np.zeros(len(accuracy)) if robot is None else np.array(robot, float)
+    return LearningCurve(np.array(accuracy, float), np.array(selection, float), robot, np.array(update, float))
 
 
-# accuracy after 0, 1, 2 queries; query 1 took 1.5 + 0.5 s, query 2 took 3 + 1 s to compute
-THREE = curve([0.5, 0.7, 0.9], [0.0, 1.5, 3.0], [0.0, 0.5, 1.0])
+# accuracy after 0, 1, 2 queries; the motivator took 2 s (CT) for query 1 and 4 s for query 2, the update
+# after them 0.5 s and 1 s, the robot 10 s and 20 s
+THREE = curve([0.5, 0.7, 0.9], [0.0, 2.0, 4.0], [0.0, 0.5, 1.0], [0.0, 10.0, 20.0])
 
 
 def test_query_and_time_axes():
@@ -39,11 +42,26 @@ def test_query_and_time_axes():
     np.testing.assert_array_equal(Setting(0.0).x(THREE), [0, 2, 6])  # computation time alone
 
 
+def test_ct_is_the_motivators_time_and_the_update_is_counted_only_when_asked():
+    counted = Setting(30.0, count_update=True)
+    np.testing.assert_array_equal(counted.x(THREE), [0, 32.5, 67.5])  # 30+2+0.5, then 30+4+1 more
+    assert counted.name == "Q_30+update" and Setting(30.0).name == "Q_30"
+    assert counted.axis == "30 s × queries + CT + update (s)" and Setting(1.0).axis == "1 s × queries + CT (s)"
+    assert [s.name for s in settings([1.0], count_update=True)] == ["Q_A", "Q_1+update"]
+    assert (THREE.mean_s("selection_s"), THREE.mean_s("update_s"), THREE.mean_s("robot_s")) == (3.0, 0.75, 15.0)
+    with pytest.raises(ValueError, match="count_update"):
+        Setting(None, count_update=True)
+    with pytest.raises(ValueError, match="'total_s'"):
+        THREE.mean_s("total_s")
+
+
 def test_query_zero_times_are_not_a_query():
     # whatever row 0 records (the initial training), the initial network sits at x = 0
-    c = curve([0.5, 0.7, 0.9], [99.0, 1.5, 3.0], [7.0, 0.5, 1.0])
+    c = curve([0.5, 0.7, 0.9], [99.0, 2.0, 4.0], [7.0, 0.5, 1.0], [5.0, 1.0, 1.0])
     np.testing.assert_array_equal(Setting(30.0).x(c), [0, 32, 66])
-    assert c.mean_computation_s() == pytest.approx(3.0)  # (2 + 4) / 2
+    np.testing.assert_array_equal(Setting(30.0, count_update=True).x(c), [0, 32.5, 67.5])
+    assert c.mean_s("selection_s") == pytest.approx(3.0)  # (2 + 4) / 2
+    assert c.robot_s[0] == c.update_s[0] == 0.0
 
 
 def test_setting_names_and_checks():
@@ -59,6 +77,8 @@ def test_learning_curve_checks():
         curve([0.5, 1.2], [0, 1], [0, 1])
     with pytest.raises(ValueError, match="update_s"):
         curve([0.5, 0.6], [0, 1], [0, -1])
+    with pytest.raises(ValueError, match="robot_s"):
+        curve([0.5, 0.6], [0, 1], [0, 1], [0, math.nan])
     with pytest.raises(ValueError, match="shapes"):
         curve([0.5, 0.6], [0, 1, 2], [0, 1])
 
@@ -122,7 +142,7 @@ def test_shared_horizon_is_the_shortest_run():
 
 def test_horizon_rule_over_motivators_flips_the_ranking():
     fast = curve([0.5, 0.7, 0.9], [0, 0, 0], [0, 0, 0])  # Q_1: x = [0, 1, 2]
-    slow = curve([0.5, 0.8, 1.0], [0, 0.5, 0.5], [0, 0.5, 0.5])  # Q_1: x = [0, 2, 4]
+    slow = curve([0.5, 0.8, 1.0], [0, 1.0, 1.0], [0, 0.5, 0.5])  # Q_1: x = [0, 2, 4]
     q_a = evaluate_setting({"fast": [fast], "slow": [slow]}, Setting())
     assert q_a.horizon == 2.0
     assert q_a.alc["fast"][0] == pytest.approx(0.6) and q_a.alc["slow"][0] == pytest.approx(0.65)
@@ -211,3 +231,55 @@ def test_pairwise_covers_every_ordered_pair():
     assert set(tests) == {(r, c) for r in alcs for c in alcs if r != c}
     assert tests["me", "random"].better() and not tests["random", "me"].better()
     assert tests["me", "random"].p_two_sided == tests["random", "me"].p_two_sided
+
+
+def test_smallest_p_the_episode_counts_allow():
+    assert randomization_test([1, 2, 3], [4, 5, 6]).smallest_p == pytest.approx(2 / 20)  # 3 vs 3: never < 0.05
+    assert randomization_test([1, 2, 3, 4, 5], [6, 7, 8, 9, 10]).smallest_p == pytest.approx(2 / 252)
+    r = randomization_test([0, 0, 0, 0], [1, 1, 10])  # 4 vs 3: no mirror split; the observed one alone
+    assert r.smallest_p == pytest.approx(1 / 35) and r.p_two_sided == pytest.approx(1 / 35)
+    assert randomization_test([1, 2], [3, 4], max_exact=0, permutations=99).smallest_p == pytest.approx(1 / 100)
+    assert paired_test([1, 2, 3, 4, 5], [0, 0, 0, 0, 0]).smallest_p == pytest.approx(2 / 32)  # 5 pairs: > 0.05
+    assert paired_test([1, 2, 3, 4, 5, 6], [0] * 6).smallest_p == pytest.approx(2 / 64)
+
+
+def test_paired_sign_flip_by_hand():
+    # d = 1, 2, 3, mean 2; of the 8 sign assignments only +++ reaches 2 and only --- reaches −2
+    r = paired_test([1.0, 2.0, 3.0], [0.0, 0.0, 0.0])
+    assert (r.test, r.sizes, r.exact, r.splits) == ("paired", (3, 3), True, 8)
+    assert r.difference == pytest.approx(2.0)
+    assert (r.p_greater, r.p_less, r.p_two_sided) == pytest.approx((1 / 8, 1.0, 2 / 8))
+    # d = 1, −2, 3, mean 2/3: the sign flips give 2/3, −4/3, 2, 0, 0, −2, 4/3, −2/3
+    r = paired_test([1.0, -2.0, 3.0], [0.0, 0.0, 0.0])
+    assert r.p_greater == pytest.approx(3 / 8) and r.p_two_sided == pytest.approx(6 / 8)
+
+
+def test_paired_test_finds_a_shift_the_unpaired_test_cannot():
+    # episodes differ much by seed (initial L), the row's motivator is 0.01 better on every seed
+    b = np.array([0.80, 0.61, 0.72, 0.55, 0.90, 0.66])
+    a = b + 0.01
+    assert randomization_test(a, b).p_two_sided > 0.5
+    r = paired_test(a, b)
+    assert r.p_two_sided == pytest.approx(2 / 64) and r.better()
+    mc = paired_test(a, b, max_exact=0, permutations=20_000, seed=1)
+    assert not mc.exact and mc.p_two_sided == pytest.approx(2 / 64, abs=0.006)
+    assert mc == paired_test(a, b, max_exact=0, permutations=20_000, seed=1)
+    with pytest.raises(ValueError, match="pairs"):
+        paired_test([1.0, 2.0], [1.0])
+
+
+def test_pairwise_paired_matches_episodes_by_seed():
+    alcs = {"me": np.array([0.81, 0.62, 0.73, 0.56, 0.91, 0.67]), "random": np.array([0.66, 0.90, 0.55, 0.72,
+                                                                                       0.61, 0.80])}
+    seeds = {"me": [0, 1, 2, 3, 4, 5], "random": [5, 4, 3, 2, 1, 0]}  # same order of seeds reversed
+    tests = pairwise(alcs, test="paired", seeds=seeds)
+    assert tests["me", "random"].p_two_sided == pytest.approx(2 / 64) and tests["me", "random"].better()
+    assert not pairwise(alcs)["me", "random"].better()  # unpaired: no difference found
+    fewer = pairwise({**alcs, "ee": np.array([0.5, 0.6])}, test="paired", seeds={**seeds, "ee": [1, 9]})
+    assert fewer["me", "ee"].sizes == (1, 1)  # only seed 1 ran for both
+    with pytest.raises(ValueError, match="seeds of me"):
+        pairwise(alcs, test="paired", seeds={**seeds, "me": [0, 0, 1, 2, 3, 4]})
+    with pytest.raises(ValueError, match="share no seed"):
+        pairwise({"me": alcs["me"][:1], "ee": np.array([0.5])}, test="paired", seeds={"me": [0], "ee": [1]})
+    with pytest.raises(ValueError, match="test='sign'"):
+        pairwise(alcs, test="sign")

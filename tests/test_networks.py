@@ -105,7 +105,7 @@ def test_goal_and_head_scaling_are_the_configs() -> None:
     # (g − offset) / scale is the same when g moves with the offset and the scale grows accordingly.
     g2 = g.clone()
     g2[:, 0] += 0.1
-    g2[:, 6] = 5.0 + 2.0 * g[:, 6]
+    g2[:, 6] = 5.0 + 2.0 * (g[:, 6] - 10.0) / 10.0  # the default F_ref offset 10 N, scale 10 N
     torch.testing.assert_close(moved.eval()(z, g2, 0.2 + 0.5 * s), base.eval()(z, g, s))
 
 

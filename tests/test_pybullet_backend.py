@@ -9,8 +9,10 @@ import pytest
 
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.goals import mirrored_goal
+from graspal.control.compress import Compress
 from graspal.control.programs import Grasp
 from graspal.control.state import ControllerState
 from graspal.schema import ConfigError
@@ -163,3 +165,56 @@ def test_config_rejects_overlapping_object_sets() -> None:
         SceneSampler.Config(train_objects=["no_such_object"])
     with pytest.raises(ConfigError, match="control_hz"):
         PybulletBackend.Config(control_hz=7)
+
+
+WONG2016_Z = 0.15  # the wong2016 preset's fixed grasp height (conf/app/experiment/wong2016.yaml)
+
+
+@pytest.mark.parametrize("spec", [s for s in NOVEL if not s.graspable], ids=lambda s: s.name)
+def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, grasp) -> None:
+    """Centred between the hands at the wong2016 grasp height, each fails the way its cause says."""
+    b = PybulletBackend(single_object(test=spec.name))
+    b.start(0)
+    try:
+        for seed in range(3):  # three yaws
+            t = trial(b, grasp, seed, "test", z=WONG2016_Z)
+            assert t.label == 0, (spec.name, t.reason)
+            height, width = spec.upright_extents()[2], min(spec.size[:2])
+            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (assets/ubot.urdf)
+            if spec.cause in ("too low", "too small"):
+                assert height < paddle_low
+            if spec.cause in ("too narrow", "too small"):
+                assert width < Compress.Config().min_separation
+            # the hands close on nothing they can squeeze: a safety stop at min_separation or no grip force
+            pressed = max(min(fl, fr) for _, fl, fr in t.contacts)
+            assert "min_separation" in t.reason or pressed < 5.0, (spec.name, t.reason, pressed)
+    finally:
+        b.stop()
+
+
+def test_every_object_states_a_depth_visible_cause_exactly_when_not_graspable() -> None:
+    for spec in CATALOG.values():
+        assert bool(spec.cause) != spec.graspable and (not spec.cause or spec.cause in CAUSES), spec.name
+    assert sum(not s.graspable for s in NOVEL) >= 0.4 * len(NOVEL)
+    assert not {s.name for s in NOVEL} & {s.name for s in TRAINING}
+    with pytest.raises(ValueError, match="cause"):
+        ObjectSpec("x", "cube.obj", (0.1, 0.1, 0.1), 0.1, False)
+
+
+def test_a_graspable_box_outcome_repeats_under_replay(grasp) -> None:
+    """The same scene and goal, objects jittered by 3 mm and 0.03 rad: the same γ each time."""
+    b = PybulletBackend(single_object())
+    b.start(0)
+    try:
+        rng = np.random.default_rng(0)
+        goal = mirrored_goal(TARGET_X, 0.30, 0.18, 10.0)
+        labels = []
+        for _ in range(4):
+            b.replay_scene(1, "train", rng, 0.003, 0.03)
+            labels.append(b.execute(goal, grasp, 1).label)
+        positions = {round(o.position[0], 4) for o in b.scene_objects}
+        assert labels == [1, 1, 1, 1]
+        b.replay_scene(1, "train", rng, 0.003, 0.03)
+        assert {round(o.position[0], 4) for o in b.scene_objects} != positions  # the jitter moved the box
+    finally:
+        b.stop()

@@ -18,11 +18,17 @@ import torch
 from test_motivators import TinyNetwork
 
 from graspal import schema
+from graspal.backends.pybullet import PybulletBackend
+from graspal.control.programs import Grasp
 from graspal.motivators.base import QueryContext
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
+from graspal.networks.conv import ConvNet
+from graspal.pool import Pool
 from graspal.query import COLUMNS, CurveRow, QueryConfig, read_curve, run_episode
+from graspal.query.sources import LiveSource
+from graspal.query.update import TorchUpdate
 from graspal.samples import Samples
 from graspal.schema import ConfigError
 
@@ -88,8 +94,8 @@ def test_episode_runs_to_the_budget(name: str, tmp_path: Path) -> None:
     assert sorted(TRAIN.y[initial].tolist()) == [0] * 5 + [1] * 5  # 5 with γ = 0, 5 with γ = 1
     assert labelled[10:] == queried and len(set(labelled)) == 16  # each sample labelled once
     assert [r.label for r in rows[1:]] == TRAIN.y[queried].tolist()  # the recorded label is revealed
-    assert rows[0].index is None and rows[0].selection_s == 0.0
-    assert all(r.selection_s > 0 and r.update_s > 0 for r in rows[1:])
+    assert rows[0].index is None and rows[0].selection_s == rows[0].robot_s == 0.0
+    assert all(r.selection_s > 0 and r.robot_s > 0 and r.update_s > 0 for r in rows[1:])
     assert rows[-1].accuracy == pytest.approx(np_accuracy(net, TEST), abs=1e-9)
     assert read_curve(tmp_path / "curve.csv") == rows
     assert (tmp_path / "curve.csv").read_text().splitlines()[0] == ",".join(COLUMNS)
@@ -187,6 +193,38 @@ def test_the_papers_defaults() -> None:
     c = QueryConfig()
     assert (c.budget, c.initial_positive, c.initial_negative, c.subset_size, c.evaluation_size, c.batch_size,
             c.optimizer, c.lr, c.lookahead_steps) == (1000, 5, 5, 200, 64, 128, "adam", 1e-4, 1)
+
+
+def test_a_live_episodes_state_holds_what_resuming_needs_and_no_more(tmp_path: Path) -> None:
+    """Real pybullet trials answer the queries; state.pt must not hold the pool's whole storage (DESIGN §12)."""
+    config = QueryConfig(budget=6, initial_positive=2, initial_negative=2, subset_size=8, evaluation_size=4,
+                         batch_size=8, initial_steps=2, steps=1, minibatch=8)
+    net = ConvNet(ConvNet.Config(conv_layers=3))
+    # stand-ins for 200 collected samples (15 MB of depth) and 20 novel-object ones, at the camera's 120×160
+    pool, test = (dataclasses.replace(synthetic(n, seed), z=np.random.default_rng(seed).uniform(
+        0.5, 2.5, (n, *net.input_size)).astype(np.float32)) for n, seed in ((200, 6), (20, 7)))
+    backend = PybulletBackend(PybulletBackend.Config())
+    backend.start(0)
+    try:
+        with LiveSource(backend, Grasp(Grasp.Config()), 3, config.subset_size, tmp_path / "trials.mcap", "{}") as live:
+            update = TorchUpdate(net, config.optimizer, config.lr, config.minibatch)
+            rows = run_episode(net, MaxEntropy(MaxEntropy.Config()), pool, test, config, 3, tmp_path,
+                               update=update, source=live)
+    finally:
+        backend.stop()
+    assert all(r.robot_s > r.selection_s for r in rows[1:])  # a scene, its rendering and a trial per query
+    state = torch.load(tmp_path / "state.pt", weights_only=True)
+    added = len(state["source"]["y"])
+    assert added == sum(r.index is not None for r in rows[1:]) >= 1
+    weights = sum(t.numel() * t.element_size() for t in net.state_dict().values())
+    moments = sum(t.numel() * t.element_size() for s in update.state_dict()["state"].values() for t in s.values())
+    labelled = sum(t.numel() * t.element_size() for t in state["source"].values()) + 8 * len(state["labelled"])
+    assert (tmp_path / "state.pt").stat().st_size <= 2 * (weights + moments + labelled)
+    resumed = Pool.of(pool)
+    LiveSource(backend, Grasp(Grasp.Config()), 3, config.subset_size, tmp_path / "x.mcap", "{}").load_state_dict(
+        resumed, state["source"])
+    assert len(resumed) == 200 + added
+    assert resumed.y[200:].tolist() == [r.label for r in rows[1:] if r.index is not None]
 
 
 # --- SIGKILL and resume -----------------------------------------------------------------------

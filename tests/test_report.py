@@ -14,9 +14,10 @@ from graspal.training.evaluate import CSV_COLUMNS
 
 BUDGET = 12
 # (motivator option, seed, base accuracy, selection_s, update_s) of the query sweep's episodes
-ME = [("me", s, a, 0.25, 0.25) for s, a in enumerate([0.8, 0.9, 0.7, 0.8])]  # constant curves
-RANDOM = [("random", s, a, 0.0, 0.25) for s, a in enumerate([0.5, 0.55, 0.45, 0.5])]  # constant
-EE = [("ee", s, a, 1.5, 0.5) for s, a in enumerate([0.5, 0.52, 0.54])]  # a_k = base + 0.02 k
+ME = [("me", s, a, 0.5, 0.75) for s, a in enumerate([0.8, 0.9, 0.7, 0.8])]  # constant curves
+RANDOM = [("random", s, a, 0.25, 0.75) for s, a in enumerate([0.5, 0.55, 0.45, 0.5])]  # constant
+EE = [("ee", s, a, 2.0, 0.1) for s, a in enumerate([0.5, 0.52, 0.54])]  # a_k = base + 0.02 k
+ROBOT_S = 3.0  # every query's robot time: on no axis
 
 
 def _hydra(job: Path, choices: dict[str, str], seed: int, overrides: tuple[str, ...] = ()) -> None:
@@ -34,9 +35,9 @@ def _curve(job: Path, accuracy: list[float], selection: float, update: float) ->
     (job / "query").mkdir(parents=True, exist_ok=True)
     with (job / "query" / "curve.csv").open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["query", "labelled", "accuracy", "selection_s", "update_s", "index", "label"])
+        w.writerow(["query", "labelled", "accuracy", "selection_s", "robot_s", "update_s", "index", "label"])
         for k, a in enumerate(accuracy):
-            w.writerow([k, 10 + k, a, "" if k == 0 else selection, "" if k == 0 else update,
+            w.writerow([k, 10 + k, a, "" if k == 0 else selection, "" if k == 0 else ROBOT_S, "" if k == 0 else update,
                         "" if k == 0 else 100 + k, "" if k == 0 else k % 2])
 
 
@@ -59,9 +60,9 @@ def _train_job(job: Path, network: str, seed: int, level: float) -> None:
     with (job / "train" / "novel_objects.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(CSV_COLUMNS)
-        w.writerow(["Trash can", 5, 5, 4, 5, 0.9])
-        w.writerow(["Small ball", 0, 0, 5, 5, 1.0])
-        w.writerow(["Total", 5, 5, 9, 10, 0.93])
+        w.writerow(["Trash can", 5, 5, 4, 5, 0.9, "graspable"])
+        w.writerow(["Small ball", 0, 0, 5, 5, 1.0, "too small"])
+        w.writerow(["Total", 5, 5, 9, 10, 0.93, ""])
 
 
 @pytest.fixture()
@@ -135,13 +136,13 @@ def test_report_has_every_figure_and_table(report):
 
 def test_table_two_matches_hand_computed_alcs(report):
     md = report.read_text()
-    # ME: constant 0.8, 0.9, 0.7, 0.8 -> ALC equals them in every setting; CT 0.25 + 0.25
-    assert "| ME | 4 | 0.800 ± 0.082 | 0.800 ± 0.082 | 0.800 ± 0.082 | 0.5 |" in md
-    assert "| R | 4 | 0.500 ± 0.041 | 0.500 ± 0.041 | 0.500 ± 0.041 | 0.25 |" in md
+    # ME: constant 0.8, 0.9, 0.7, 0.8 -> ALC equals them in every setting; CT 0.5, update and robot beside it
+    assert "| ME | 4 | 0.800 ± 0.082 | 0.800 ± 0.082 | 0.800 ± 0.082 | 0.5 | 0.75 | 3 |" in md
+    assert "| R | 4 | 0.500 ± 0.041 | 0.500 ± 0.041 | 0.500 ± 0.041 | 0.25 | 0.75 | 3 |" in md
     # EE: a_k = b + 0.02k, b = 0.50, 0.52, 0.54; 3 s / 32 s per query under Q_1 / Q_30.
     # Q_A (horizon 12): b + 0.11.  Q_1 (horizon 15 = R's 12 · 1.25): 3·Σ_{k<5} a_k / 15 = b + 0.04.
     # Q_30 (horizon 363 = R's 12 · 30.25): (32·Σ_{k<=10} a_k + 11·a_11) / 363 = b + 37.62/363.
-    assert f"| EE | 3 | 0.630 ± 0.020 | {0.52 + 37.62 / 363:.3f} ± 0.020 | 0.560 ± 0.020 | 2 |" in md
+    assert f"| EE | 3 | 0.630 ± 0.020 | {0.52 + 37.62 / 363:.3f} ± 0.020 | 0.560 ± 0.020 | 2 | 0.1 | 3 |" in md
     rows = {r["motivator"]: r for r in _read_csv(report.parent / "table2.csv")}
     assert float(rows["ee"]["alc_Q_30_mean"]) == pytest.approx(0.52 + 37.62 / 363)
     assert float(rows["me"]["alc_Q_A_std"]) == pytest.approx(np.std([0.8, 0.9, 0.7, 0.8], ddof=1))
@@ -167,6 +168,31 @@ def test_table_one_marks_only_significant_directional_pairs(report):
     assert len(rows) == 3 and all(float(r["p_two_sided"]) == pytest.approx(2 / 70) for r in rows)
     back = [r for r in _read_csv(report.parent / "table1.csv") if (r["row"], r["column"]) == ("random", "me")]
     assert all(r["row_better"] == "0" for r in back)
+    assert {(r["test"], r["episodes_row"], r["episodes_column"]) for r in rows} == {("unpaired", "4", "4")}
+    assert all(float(r["smallest_p"]) == pytest.approx(2 / 70) for r in rows)
+    assert ("Test: unpaired. The smallest two-sided p a comparison can reach at these episode counts" in md
+            and "3 vs 4 episodes: 0.0286; 4 vs 4 episodes: 0.0286. Every comparison can reach p < 0.05." in md)
+    assert "(exact, n vs m episodes: 2/C(n+m, n) when n = m, else 1/C(n+m, n))" in md
+
+
+def test_the_paired_test_says_what_its_pairs_allow(sweep, tmp_path: Path):
+    md = write_report([sweep["query"]], tmp_path / "out", test="paired").read_text()
+    assert "paired sign-flip test" in md and "Test: paired." in md
+    # ME beats R on each of its 4 seeds, but 4 pairs allow p >= 2/16; ME and R against EE: 3 pairs, 2/8
+    assert "3 pairs: 0.25; 4 pairs: 0.125. None can fall below 0.05: this table is empty by construction" in md
+    rows = [r for r in _read_csv(tmp_path / "out" / "table1.csv") if (r["row"], r["column"]) == ("me", "random")]
+    assert all(float(r["p_two_sided"]) == pytest.approx(2 / 16) and r["row_better"] == "0" for r in rows)
+    with pytest.raises(ValueError, match="test='sign'"):
+        write_report([sweep["query"]], tmp_path / "bad", test="sign")
+
+
+def test_the_update_goes_on_the_time_axis_only_when_asked(sweep, tmp_path: Path):
+    out = write_report([sweep["query"]], tmp_path / "out", query_times=[1.0], count_update=True)
+    rows = {r["setting"]: r for r in _read_csv(out.parent / "horizons.csv")}
+    assert float(rows["Q_1+update"]["horizon"]) == pytest.approx(BUDGET * (1 + 0.25 + 0.75))  # R: t + CT + update
+    md = out.read_text()
+    assert "ALC(Q_1+update)" in md and "named Q_t+update (not 000's Q_t)" in md
+    assert (out.parent / "curves_Q_1+update.png").is_file()
 
 
 def test_report_lists_missing_partial_and_failed_runs(report, sweep):
@@ -183,9 +209,9 @@ def test_report_lists_missing_partial_and_failed_runs(report, sweep):
 
 def test_training_results_of_001(report):
     md = report.read_text()
-    assert "| Trash can | 5/5 | 4/5 | 90.00% |" in md
-    assert "| Small ball | - | 5/5 | 100.00% |" in md
-    assert "| Total | 10/10 | 18/20 | 93.33% |" in md  # conv3: two runs summed
+    assert "| Trash can | graspable | 5/5 | 4/5 | 90.00% |" in md
+    assert "| Small ball | too small | - | 5/5 | 100.00% |" in md
+    assert "| Total |   | 10/10 | 18/20 | 93.33% |" in md  # conv3: two runs summed
     val = [r for r in _read_csv(report.parent / "val_accuracy.csv") if r["network"] == "conv3"]
     assert len(val) == 6 and float(val[-1]["mean_val_accuracy"]) == pytest.approx(0.91 * (1 - 0.5**6))
     assert {r["network"] for r in _read_csv(report.parent / "novel_objects.csv")} == {"conv1", "conv3", "conv5"}
@@ -237,3 +263,22 @@ def test_a_sweep_over_a_motivator_option_reports_each_value(tmp_path: Path):
     assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full passes=3", "ee lookahead=head passes=3"]
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert "| EE lookahead=full passes=3 | 2 |" in md and "| EE lookahead=head passes=3 | 2 |" in md
+
+
+def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_nothing_was_learned(tmp_path: Path):
+    for i, (network, warnings) in enumerate([("conv1", ["novel objects, per trial (K = 5): the network predicts "
+                                                        "γ = 0 for every trial, so it has learned nothing"]),
+                                             ("conv3", [])]):
+        job = tmp_path / "sweep" / str(i)
+        _train_job(job, network, 0, 0.9)
+        blocks = {"heldout_training_objects": (0.9, 0.55), "novel_objects_per_sample": (0.8, 0.6),
+                  "novel_objects_per_trial": (0.85 if warnings == [] else 0.68, 0.68)}
+        (job / "train" / "summary.json").write_text(json.dumps(
+            {**{k: {"accuracy": a, "majority_accuracy": m} for k, (a, m) in blocks.items()}, "warnings": warnings}))
+    md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
+    assert "## Training: held-out training-object accuracy (001 Fig. 9)" in md
+    assert "| conv1 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.680 (0.680) |" in md
+    assert "| conv3 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.850 (0.680) |" in md
+    assert "- conv1 (0): novel objects, per trial (K = 5): the network predicts γ = 0 for every trial" in md
+    rows = _read_csv(tmp_path / "out" / "accuracy.csv")
+    assert [r["novel_objects_per_trial_accuracy"] for r in rows] == ["0.68", "0.85"]

@@ -10,6 +10,7 @@ Training boxes have widths 10, 16, 26 px; the novel test boxes 13 and 20 px.
 from __future__ import annotations
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -17,14 +18,20 @@ import torch
 from omegaconf import OmegaConf
 
 from graspal.networks.conv import ConvNet
+from graspal.orchestrator import StageContext
 from graspal.pool import Pool
+from graspal.rundir import RunDir
 from graspal.samples import Samples
 from graspal.schema import ConfigError, to_schema
+from graspal.stages.label import TEST, TRAIN
+from graspal.stages.train import Train
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint
 from graspal.training.config import OptimizerConfig, TrainConfig, build_optimizer
 from graspal.training.data import split_by_trial, subsample_frames
-from graspal.training.evaluate import Scores, object_table, write_novel_objects
+from graspal.training.evaluate import Scores, learned_nothing, object_table, write_novel_objects
 from graspal.training.fit import fit
+from graspal.training.inputs import input_check
+from graspal.training.module import balance_weights
 from graspal.training.predict import TrialPredictions, accuracy, decide, predict_trials, probabilities
 
 SIZE = (60, 80)
@@ -68,8 +75,8 @@ def small_net(seed: int = 0, **overrides) -> ConvNet:
     return ConvNet(ConvNet.Config(**{**config, **overrides}), seed=seed)
 
 
-def adam(epochs: int, **overrides) -> TrainConfig:
-    return TrainConfig(epochs=epochs, batch_size=32, optimizer=OptimizerConfig(name="adam", lr=1e-3), **overrides)
+def adam(epochs: int, lr: float = 1e-3, **overrides) -> TrainConfig:
+    return TrainConfig(epochs=epochs, batch_size=32, optimizer=OptimizerConfig(name="adam", lr=lr), **overrides)
 
 
 def same_weights(a: torch.nn.Module, b: torch.nn.Module) -> bool:
@@ -128,7 +135,7 @@ def test_run_directory_holds_checkpoints_metrics_plot_and_logs(trained) -> None:
     assert list(rows[0]) == ["epoch", "train_loss", "val_loss", "val_accuracy"]
     assert [int(r["epoch"]) for r in rows] == list(range(1, 11))
     assert float(rows[-1]["train_loss"]) < float(rows[0]["train_loss"])
-    assert result.best_val_accuracy == max(float(r["val_accuracy"]) for r in rows)
+    assert result.best_heldout_accuracy == max(float(r["val_accuracy"]) for r in rows)
     assert (out / "val_accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "logs" / "csv" / "metrics.csv").is_file()
     assert any((out / "logs" / "tensorboard").glob("events.out.tfevents.*"))
@@ -230,8 +237,8 @@ def test_novel_objects_markdown_shows_dashes_for_absent_states(tmp_path) -> None
                               y=np.array([0, 0, 1]), predicted=np.array([0, 0, 1]), score=np.zeros((3, 2)))
     write_novel_objects(trials, tmp_path)
     lines = (tmp_path / "novel_objects.md").read_text().splitlines()
-    assert lines[2] == "| ball | – | 2/2 | 100.00% |"
-    assert lines[3] == "| can | 1/1 | – | 100.00% |"
+    assert lines[2] == "| ball |  | – | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
+    assert lines[3] == "| can |  | 1/1 | – | 100.00% |"
 
 
 def test_subsample_keeps_evenly_spaced_frames_of_every_trial() -> None:
@@ -277,6 +284,9 @@ val_fraction: 0.2
 predictions_per_trial: 5
 eval_batch_size: 256
 log_every_n_steps: 10
+class_balance: false
+patience: 0
+checkpoint_every: 10
 """
 
 
@@ -291,3 +301,128 @@ def test_pool_refuses_malformed_samples(data, field: str) -> None:
         match = r"samples.g: expected shape \(10, 7\)"
     with pytest.raises(ValueError, match=match):
         Pool.of(bad)
+
+
+def one_class_net(gamma: int) -> ConvNet:
+    """A real conv1 whose output bias is so large toward ``gamma`` that it predicts nothing else."""
+    net = small_net(conv_layers=1)
+    with torch.no_grad():
+        net.output.bias.copy_(torch.tensor([100.0, -100.0]) * (1 - 2 * gamma))
+    return net
+
+
+def test_a_network_predicting_one_class_is_said_to_have_learned_nothing(data, trained, tmp_path) -> None:
+    novel = data["novel"]
+    for gamma in (0, 1):
+        net = one_class_net(gamma)
+        frames = Scores.of(novel.y, probabilities(net, novel).argmax(1).numpy())
+        assert frames.predicted_gamma1 == gamma and frames.accuracy == pytest.approx((novel.y == gamma).mean())
+        warning = learned_nothing("novel objects, per sample", frames)
+        assert warning.startswith(f"novel objects, per sample: the network predicts γ = {gamma} for every sample")
+        trials = write_novel_objects(predict_trials(one_class_net(gamma), novel, k=5), tmp_path)
+        assert f"predicts γ = {gamma} for every trial" in learned_nothing("novel objects, per trial", trials)
+        assert "**Warning:**" in (tmp_path / "novel_objects.md").read_text()
+    net, result = trained  # a network that learned: no warning
+    learned = Scores.of(novel.y, probabilities(net, novel).argmax(1).numpy())
+    assert learned_nothing("novel objects, per sample", learned) is None
+    assert "Warning" not in (result.out_dir / "novel_objects.md").read_text()
+
+
+def test_no_better_than_the_base_rate_is_said_in_words() -> None:
+    y = np.array([0] * 7 + [1] * 3)
+    scores = Scores.of(y, np.array([0] * 6 + [1] + [0, 0, 1]))  # 2 of 3 γ = 1 missed, one γ = 0: error 0.3
+    assert scores.majority_accuracy == 0.7 and scores.normalised_error == pytest.approx(1.0)
+    assert "no better than the majority class's 0.700 (normalised error 1.00 ≥ 0.9)" in learned_nothing("x", scores)
+    assert learned_nothing("x", Scores.of(y, y)) is None
+
+
+def stage_context(tmp_path, train: Samples, test: Samples, **settings) -> StageContext:
+    """The train stage's context over a label directory holding ``train`` and ``test``, on the CPU."""
+    label = tmp_path / "label"
+    label.mkdir()
+    train.save(label / TRAIN)
+    test.save(label / TEST)
+    network = {"_target_": "graspal.networks.conv.ConvNet", "conv_layers": 1, "input_height": SIZE[0],
+               "input_width": SIZE[1], "depth_min": 0.5, "depth_max": 1.5, "hidden": 64}
+    cfg = OmegaConf.create({"seed": 0, "fabric": {"accelerator": "cpu", "precision": "32-true"}, "network": network})
+    out = tmp_path / "train"
+    out.mkdir()
+    return StageContext(cfg, RunDir(tmp_path), out, {"label": label}, None, adam(**settings))
+
+
+def test_train_stage_names_its_metrics_and_warns_when_one_class_is_all_it_predicts(data, tmp_path) -> None:
+    train = data["train"].subset(np.arange(400))
+    train.y = np.where(train.trial < 4, 1, 0)  # 4 trials of γ = 1 in 80: the majority is all it learns
+    headline = Train().run(stage_context(tmp_path, train, data["novel"], epochs=2))
+    summary = json.loads((tmp_path / "train" / "summary.json").read_text())
+    assert list(headline)[:6] == ["heldout_training_object_accuracy", "heldout_majority_accuracy",
+                                  "novel_object_accuracy_per_sample", "novel_majority_accuracy_per_sample",
+                                  "novel_object_accuracy_per_trial", "novel_majority_accuracy_per_trial"]
+    assert summary["asymptote"] == headline["novel_object_accuracy_per_sample"]  # read by the query stage
+    assert summary["novel_objects_per_trial"]["accuracy"] == headline["novel_object_accuracy_per_trial"]
+    heldout = summary["heldout_training_objects"]
+    assert heldout["predicted_gamma1"] == 0.0 and heldout["accuracy"] == heldout["majority_accuracy"]
+    assert summary["best_epoch"] >= 1 and "best_heldout_accuracy" not in summary
+    for what in ("novel objects, per sample", "novel objects, per trial (K = 5)"):
+        assert any(w.startswith(f"{what}: the network predicts γ = 0 for every") for w in summary["warnings"])
+    assert headline["warnings"] == summary["warnings"]
+
+
+def test_early_stopping_ends_a_flat_run_and_a_resumed_run_stops_where_it_would(data, tmp_path) -> None:
+    train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
+    flat = dict(lr=1e-12, patience=2)  # predictions never change: held-out accuracy is flat from epoch 1
+    whole = small_net(seed=1)
+    result = fit(whole, train, val, adam(10, **flat), tmp_path / "whole", seed=4)
+    assert (result.epochs_trained, result.stopped_early, result.best_epoch) == (3, True, 1)
+    assert len(torch.load(result.last_checkpoint, weights_only=True)["graspal"]["history"]) == 3
+    fit(small_net(seed=1), train, val, adam(2, **flat), tmp_path / "resumed", seed=4)  # "killed" after epoch 2
+    resumed = small_net(seed=1)
+    assert fit(resumed, train, val, adam(10, **flat), tmp_path / "resumed", seed=4).history == result.history
+    assert same_weights(resumed, whole)
+    again = small_net(seed=7)
+    assert fit(again, train, val, adam(20, **flat), tmp_path / "whole", seed=4).epochs_trained == 3  # stays stopped
+    assert same_weights(again, whole)
+
+
+def test_resume_from_a_sparse_last_checkpoint_equals_the_uninterrupted_run(data, tmp_path) -> None:
+    train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
+    whole, resumed = small_net(seed=2), small_net(seed=2)
+    fit(whole, train, val, adam(5, checkpoint_every=2), tmp_path / "whole", seed=3)
+    first = fit(small_net(seed=2), train, val, adam(3, checkpoint_every=2), tmp_path / "resumed", seed=3)
+    assert len(torch.load(first.last_checkpoint, weights_only=True)["graspal"]["history"]) == 3  # the last epoch
+    fit(resumed, train, val, adam(5, checkpoint_every=4), tmp_path / "resumed", seed=3)  # may change on resume
+    assert same_weights(whole, resumed)
+    assert (tmp_path / "whole" / "metrics.csv").read_text() == (tmp_path / "resumed" / "metrics.csv").read_text()
+    best = torch.load(tmp_path / "whole" / "best.ckpt", weights_only=True)
+    assert "optimizer_states" not in best and best["graspal"]["history"][-1]["epoch"] == fit(
+        small_net(seed=2), train, val, adam(5, checkpoint_every=2), tmp_path / "whole", seed=3).best_epoch
+
+
+def test_class_balance_weighs_both_classes_alike(data, tmp_path) -> None:
+    assert balance_weights(torch.tensor([0, 0, 0, 1])).tolist() == pytest.approx([4 / 6, 2.0])
+    assert balance_weights(torch.tensor([0, 0])).tolist() == pytest.approx([1.0, 1.0])  # a class absent
+    train = data["train"].subset(np.flatnonzero(data["train"].y == 0)[:300])
+    minority = data["train"].subset(np.flatnonzero(data["train"].y == 1)[:40])
+    imbalanced = Samples(**{k: np.concatenate([getattr(train, k), getattr(minority, k)]) for k in vars(train)})
+    predicted = {}
+    for balance in (False, True):
+        net = small_net(seed=3)
+        fit(net, imbalanced, data["val"], adam(3, class_balance=balance), tmp_path / str(balance), seed=0)
+        predicted[balance] = float(probabilities(net, imbalanced).argmax(1).double().mean())
+    assert predicted[True] > predicted[False]
+
+
+def test_input_check_says_when_scaling_does_not_fit_the_data(data) -> None:
+    stats, warnings = input_check(small_net(), data["train"])
+    assert warnings == [] and 0.0 < stats["depth_scaled_p1"] < stats["depth_scaled_p99"] <= 1.0
+    _, warnings = input_check(small_net(depth_min=0.0, depth_max=3.5,
+                                        goal_scale=[0.1, 0.1, 0.01, 0.1, 0.1, 0.1, 1.0]), data["train"])
+    assert warnings[0].startswith("inputs: depth reaches the network as [0.") and "depth_max=3.5" in warnings[0]
+    assert any(w.startswith("inputs: z_L reaches the network with mean") and "goal_offset/goal_scale" in w
+               for w in warnings)
+
+
+@pytest.mark.parametrize("key, value", [("patience", -1), ("checkpoint_every", 0)])
+def test_bad_early_stopping_and_checkpoint_options_name_their_key(key: str, value: int) -> None:
+    with pytest.raises(ConfigError, match=f"{key}={value}"):
+        to_schema(TrainConfig, {key: value}, "train")

@@ -2,6 +2,10 @@
 
 A curve is a step function: the accuracy measured after query k holds until query k+1 has
 finished (its selection, its execution and its update), because only then does a new network exist.
+
+Computation time CT (000 Table II) is the motivator's own: scoring U_s and choosing x* (000 Random:
+8.14e-5 s). The robot's time (a live scene's set-up, rendering and the trial) and the network's update
+are recorded beside it; Q_t adds CT to t per query, and the update only when asked (``count_update``).
 """
 
 from __future__ import annotations
@@ -12,32 +16,32 @@ from typing import Sequence
 
 import numpy as np
 
+SECONDS = ("selection_s", "robot_s", "update_s")  # the measured times of each query, in curve.csv's order
+
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class LearningCurve:
-    """One episode: accuracy after 0..Q queries and the measured computation time of each query."""
+    """One episode: accuracy after 0..Q queries and the measured times of each query."""
 
     accuracy: np.ndarray  # (Q+1,) test accuracy on novel objects; [0] = network on the initial L
-    selection_s: np.ndarray  # (Q+1,) seconds the motivator took to pick x*; [0] is no query and ignored
+    selection_s: np.ndarray  # (Q+1,) the motivator's scoring and choice of x* (CT); [0] is no query, ignored
+    robot_s: np.ndarray  # (Q+1,) drawing U_s, U_e and answering x* (live: scene, rendering, trial); [0] ignored
     update_s: np.ndarray  # (Q+1,) seconds the network update took; [0] is no query and ignored
 
     def __post_init__(self) -> None:
         acc = np.asarray(self.accuracy, dtype=np.float64)
-        sel = np.asarray(self.selection_s, dtype=np.float64)
-        upd = np.asarray(self.update_s, dtype=np.float64)
-        if acc.ndim != 1 or acc.size == 0 or sel.shape != acc.shape or upd.shape != acc.shape:
-            raise ValueError(
-                f"learning curve: expected three equal 1-d arrays of length Q+1 >= 1, got shapes "
-                f"accuracy {acc.shape}, selection_s {sel.shape}, update_s {upd.shape}"
-            )
+        times = {name: np.array(getattr(self, name), dtype=np.float64) for name in SECONDS}
+        if acc.ndim != 1 or acc.size == 0 or any(t.shape != acc.shape for t in times.values()):
+            shapes = ", ".join(f"{name} {t.shape}" for name, t in times.items())
+            raise ValueError(f"learning curve: expected four equal 1-d arrays of length Q+1 >= 1, got shapes "
+                             f"accuracy {acc.shape}, {shapes}")
         if not np.all(np.isfinite(acc)) or acc.min() < 0.0 or acc.max() > 1.0:
             raise ValueError("learning curve: accuracy must be finite and within [0, 1]")
-        for name, seconds in (("selection_s", sel[1:]), ("update_s", upd[1:])):
-            if not np.all(np.isfinite(seconds)) or (seconds.size and seconds.min() < 0.0):
+        for name, seconds in times.items():
+            if not np.all(np.isfinite(seconds[1:])) or (seconds.size > 1 and seconds[1:].min() < 0.0):
                 raise ValueError(f"learning curve: {name} of queries 1..Q must be finite and >= 0")
-        sel, upd = sel.copy(), upd.copy()
-        sel[0] = upd[0] = 0.0  # query 0 trains on the initial L: common to all motivators, not a query
-        for name, value in (("accuracy", acc), ("selection_s", sel), ("update_s", upd)):
+            seconds[0] = 0.0  # query 0 trains on the initial L: common to all motivators, not a query
+        for name, value in (("accuracy", acc), *times.items()):
             value.setflags(write=False)
             object.__setattr__(self, name, value)
 
@@ -46,16 +50,13 @@ class LearningCurve:
         """Q, the number of queries made."""
         return int(self.accuracy.size - 1)
 
-    @property
-    def computation_s(self) -> np.ndarray:
-        """(Q+1,) selection + update seconds of each query (0 for query 0)."""
-        return self.selection_s + self.update_s
-
-    def mean_computation_s(self) -> float:
-        """Mean computation time per query, selection + update (000 Table II, CT)."""
+    def mean_s(self, name: str) -> float:
+        """Mean seconds per query of ``name`` (selection_s: 000 Table II's CT; robot_s; update_s)."""
+        if name not in SECONDS:
+            raise ValueError(f"learning curve: {name!r}: expected one of {', '.join(SECONDS)}")
         if self.queries == 0:
-            raise ValueError("learning curve: no queries, so no computation time per query")
-        return float(self.computation_s[1:].mean())
+            raise ValueError(f"learning curve: no queries, so no {name} per query")
+        return float(getattr(self, name)[1:].mean())
 
 
 @dataclass(frozen=True)
@@ -63,15 +64,27 @@ class Setting:
     """An x-axis of 000 §IV-D: Q_A (``t`` is None, x = number of queries) or Q_t."""
 
     t: float | None = None  # query (execution) time in seconds; None = Q_A
+    count_update: bool = False  # Q_t only: add the network's update to CT on the axis (not 000's Q_t)
 
     def __post_init__(self) -> None:
         if self.t is not None and not (math.isfinite(self.t) and self.t >= 0.0):
             raise ValueError(f"query time t={self.t!r}: expected a finite number of seconds >= 0")
+        if self.t is None and self.count_update:
+            raise ValueError("count_update=True: only a Q_t axis has time to add the update to; Q_A counts queries")
 
     @property
     def name(self) -> str:
-        """``Q_A`` or ``Q_<t>`` (``Q_30``, ``Q_1``), as in 000 Tables I and II."""
-        return "Q_A" if self.t is None else f"Q_{self.t:g}"
+        """``Q_A`` or ``Q_<t>`` (``Q_30``, ``Q_1``), as in 000 Tables I and II; ``Q_<t>+update`` when counted."""
+        if self.t is None:
+            return "Q_A"
+        return f"Q_{self.t:g}" + ("+update" if self.count_update else "")
+
+    @property
+    def axis(self) -> str:
+        """What x is, in words (figure labels, captions)."""
+        if self.t is None:
+            return "number of queries"
+        return f"{self.t:g} s × queries + CT" + (" + update" if self.count_update else "") + " (s)"
 
     @property
     def unit(self) -> str:
@@ -80,20 +93,20 @@ class Setting:
     def x(self, curve: LearningCurve) -> np.ndarray:
         """(Q+1,) where on this axis each query finished; x[0] = 0 for the initial network.
 
-        Q_A: x_k = k. Q_t: x_k = t·k + Σ_{i≤k} (selection_i + update_i).
+        Q_A: x_k = k. Q_t: x_k = t·k + Σ_{i≤k} CT_i, CT_i = selection_i (+ update_i when ``count_update``).
         """
         if self.t is None:
             return np.arange(curve.accuracy.size, dtype=np.float64)
-        per_query = self.t + curve.computation_s
+        per_query = self.t + curve.selection_s + (curve.update_s if self.count_update else 0.0)
         per_query[0] = 0.0
         return np.cumsum(per_query)
 
 
-def settings(query_times: Sequence[float]) -> list[Setting]:
+def settings(query_times: Sequence[float], count_update: bool = False) -> list[Setting]:
     """Q_A followed by Q_t for each distinct t, in the given order."""
     out = [Setting()]
     for t in query_times:
-        setting = Setting(float(t))
+        setting = Setting(float(t), count_update)
         if setting not in out:
             out.append(setting)
     return out

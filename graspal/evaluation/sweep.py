@@ -9,7 +9,7 @@ import numpy as np
 
 from graspal.evaluation.alc import alc, shared_horizon
 from graspal.evaluation.curves import LearningCurve, Setting, mean_curve
-from graspal.evaluation.significance import RandomizationResult, randomization_test
+from graspal.evaluation.significance import TESTS, RandomizationResult, paired_test, randomization_test
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -49,11 +49,44 @@ def evaluate_setting(episodes: Mapping[str, Sequence[LearningCurve]], setting: S
     return SettingResult(setting, horizon, owners[first], scores, curves)
 
 
-def pairwise(alcs: Mapping[str, np.ndarray], seed: int = 0) -> dict[tuple[str, str], RandomizationResult]:
-    """Randomization test for every ordered pair (row, column) of motivators (000 Table I)."""
+def pairwise(
+    alcs: Mapping[str, np.ndarray],
+    seed: int = 0,
+    *,
+    test: str = "unpaired",
+    seeds: Mapping[str, Sequence[int | None]] | None = None,
+) -> dict[tuple[str, str], RandomizationResult]:
+    """The ``test`` of TESTS for every ordered pair (row, column) of motivators (000 Table I).
+
+    ``paired`` pairs the episodes of row and column that ran with the same seed (``seeds[name][i]``
+    is the seed of episode ``alcs[name][i]``); seeds only one of them ran are left out.
+    """
+    if test not in TESTS:
+        raise ValueError(f"test={test!r}: expected one of {', '.join(TESTS)}")
+    if test == "paired":
+        if seeds is None:
+            raise ValueError("test='paired': expected the seeds of every motivator's episodes")
+        by_seed = {name: _by_seed(name, alcs[name], seeds.get(name)) for name in alcs}
     out: dict[tuple[str, str], RandomizationResult] = {}
     for row in alcs:
         for col in alcs:
-            if row != col:
+            if row == col:
+                continue
+            if test == "unpaired":
                 out[row, col] = randomization_test(alcs[row], alcs[col], seed=seed)
+                continue
+            shared = sorted(set(by_seed[row]) & set(by_seed[col]))
+            if not shared:
+                raise ValueError(f"test='paired': {row} and {col} share no seed; nothing to pair")
+            out[row, col] = paired_test([by_seed[row][k] for k in shared], [by_seed[col][k] for k in shared],
+                                        seed=seed)
     return out
+
+
+def _by_seed(name: str, alcs: np.ndarray, seeds: Sequence[int | None] | None) -> dict[int, float]:
+    """{seed: ALC} of one motivator's episodes, refusing missing or repeated seeds (no pair is then defined)."""
+    if seeds is None or len(seeds) != len(alcs):
+        raise ValueError(f"test='paired': seeds of {name}: expected one per episode ({len(alcs)}), got {seeds!r}")
+    if any(s is None for s in seeds) or len(set(seeds)) != len(seeds):
+        raise ValueError(f"test='paired': seeds of {name} {list(seeds)}: expected distinct integers, one per episode")
+    return {int(s): float(a) for s, a in zip(seeds, alcs)}

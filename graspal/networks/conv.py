@@ -57,13 +57,13 @@ class ConvNet(nn.Module):
         hidden: int = 256  # units of the ReLU layer after the trunk (001 §II-D)
         dropout: float = 0.0  # p of the dropout layer after the hidden layer; 0: none (MEDO needs > 0)
         depth_fill: float = 0.0  # metres put where depth is NaN (missing); 0 is what the Xtion reports
-        depth_min: float = 0.0  # depth is clipped to [depth_min, depth_max] m, then scaled to [0, 1]
-        depth_max: float = 3.5  # far end of the clip range, m (Asus Xtion Pro Live's range ends at 3.5 m)
+        depth_min: float = 0.3  # depth is clipped to [depth_min, depth_max] m, then scaled to [0, 1]
+        depth_max: float = 1.6  # far end of the clip range, m (the workspace's floor lies within 0.4–1.5 m)
         # g' = (g − goal_offset) / goal_scale per element of g = (x_L, y_L, z_L, x_R, y_R, z_R, F_ref):
         # positions centred on 000 §IV-C's sampling ranges, one 0.1 m scale for all of them (keeps the
-        # geometry; MEIN's r_i = 0.03 m noise is 0.3 units on every axis); F_ref passed through.
-        goal_offset: list[float] = field(default_factory=lambda: [0.34, 0.30, 0.30, 0.34, -0.30, 0.30, 0.0])
-        goal_scale: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 1.0])
+        # geometry; MEIN's r_i = 0.03 m noise is 0.3 units on every axis); F_ref centred on its 10 N.
+        goal_offset: list[float] = field(default_factory=lambda: [0.34, 0.30, 0.30, 0.34, -0.30, 0.30, 10.0])
+        goal_scale: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 10.0])
         head_offset: float = 0.0  # s' = (s − head_offset) / head_scale, s the head angle in rad
         head_scale: float = 1.0  # rad per unit of s'
 

@@ -7,17 +7,19 @@ import os
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
-COLUMNS = ("query", "labelled", "accuracy", "selection_s", "update_s", "index", "label")
+COLUMNS = ("query", "labelled", "accuracy", "selection_s", "robot_s", "update_s", "index", "label")
 
 
 @dataclass(frozen=True)
 class CurveRow:
-    """Test accuracy after a query, with the query's measured selection and update times."""
+    """Test accuracy after a query, with the query's measured times (time.perf_counter, seconds)."""
 
     query: int  # 0: the network trained on the initial L, before any query
     labelled: int  # |L| after this query
     accuracy: float  # novel-object test accuracy of the updated network
-    selection_s: float  # drawing U_s and U_e, scoring, argmax (time.perf_counter); 0 for query 0
+    selection_s: float  # the motivator's scoring of U_s and argmax: 000's CT (Table II); 0 for query 0
+    robot_s: float  # drawing U_s and U_e and answering x* (live: the new scene's set-up and rendering, the
+    # goals' sampling, the trial's execution and recording: the robot's time); 0 for query 0
     update_s: float  # the update after the query (query 0: the training on the initial L)
     index: int | None  # training-pool row of x*; None for query 0
     label: int | None  # its recorded label γ; None for query 0

@@ -7,6 +7,10 @@ U_e ⊂ U (|U_e| = ``evaluation_size``), takes x* = argmax of the motivator's sc
 first candidate), reveals x*'s recorded γ, moves x* from U to L, updates the network and records
 the novel-object test accuracy — until |L| = ``budget``.
 
+Times of each query (curve.csv): ``selection_s`` is the motivator's scoring and argmax alone (000's
+CT); ``robot_s`` the source's drawing of U_s, U_e and its answer (live: scene, rendering, trial);
+``update_s`` the network's update.
+
 Randomness: ``numpy.random.SeedSequence(seed)`` spawns three streams: a numpy Generator for L,
 U_s and U_e; a torch Generator for the motivator (QueryContext.generator); a torch Generator for
 the update (minibatches, dropout masks). All three are saved with every finished query.
@@ -144,7 +148,7 @@ def run_episode(
         start = _clock(device)
         update(network, pool, np.asarray(labelled), config.initial_steps, update_generator)
         update_s = _clock(device) - start
-        curve = [CurveRow(0, len(labelled), score(network, test_pool), 0.0, update_s, None, None)]
+        curve = [CurveRow(0, len(labelled), score(network, test_pool), 0.0, 0.0, update_s, None, None)]
         save(labelled, curve)
     else:
         network.load_state_dict(state["network"])
@@ -165,15 +169,18 @@ def run_episode(
         candidates = source.candidates(pool, u, selection, config.subset_size if motivator.subset else None,
                                        len(curve))
         u_e = selection.choice(u, size=config.evaluation_size, replace=False)
+        drawn = _clock(device)
         context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator)
         choice = choose(motivator.scores(network, context), len(candidates), name)
-        selection_s = _clock(device) - start
+        chosen = _clock(device)
         index = source.answer(pool, candidates, choice, len(curve))  # x*'s pool row, its label revealed
+        selection_s, robot_s = chosen - drawn, (drawn - start) + (_clock(device) - chosen)
         if index is None:  # a live trial that ended without a label: the query is spent, L unchanged
             if len(curve) > 2 * (config.budget - config.initial_size):
                 raise RuntimeError(f"{len(curve)} queries for |L| = {len(labelled)}: most trials end without a"
                                    " label (UNDEFINED); check the backend's goals and scenes")
-            curve.append(CurveRow(len(curve), len(labelled), curve[-1].accuracy, selection_s, 0.0, None, None))
+            curve.append(CurveRow(len(curve), len(labelled), curve[-1].accuracy, selection_s, robot_s, 0.0, None,
+                                  None))
             save(labelled, curve)
             continue
         unlabelled = np.append(unlabelled, np.zeros(len(pool) - len(unlabelled), dtype=bool))
@@ -183,7 +190,7 @@ def run_episode(
         start = _clock(device)
         update(network, pool, np.asarray(labelled), config.steps, update_generator)
         update_s = _clock(device) - start
-        curve.append(CurveRow(len(curve), len(labelled), score(network, test_pool), selection_s, update_s,
+        curve.append(CurveRow(len(curve), len(labelled), score(network, test_pool), selection_s, robot_s, update_s,
                               index, label))
         save(labelled, curve)
     return curve

@@ -116,8 +116,9 @@ class LiveSource:
         return pool.append(z[0], g[0], s[0], int(trial.label))
 
     def state_dict(self, pool: Pool) -> dict[str, Any]:
+        """The live samples added to the pool, cloned: torch.save of a slice would write the whole pool's storage."""
         rows = slice(self._base, len(pool))
-        return {"z": pool.z[rows].cpu(), "g": pool.g[rows].cpu(), "s": pool.s[rows].cpu(), "y": pool.y[rows].cpu()}
+        return {k: getattr(pool, k)[rows].cpu().clone() for k in ("z", "g", "s", "y")}
 
     def load_state_dict(self, pool: Pool, state: dict[str, Any]) -> None:
         for i in range(len(state["y"])):

@@ -18,7 +18,7 @@ from graspal.errors import InputError
 from graspal.schema import ConfigError
 
 STATE = "state.pt"
-VERSION = 1
+VERSION = 2  # 2: curve rows carry robot_s
 
 
 def save_state(directory: Path, state: dict[str, Any]) -> None:

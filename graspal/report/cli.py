@@ -1,4 +1,5 @@
-"""`graspal report DIR [DIR …] [--out OUT] [--query-time T …]`: a report over recorded runs."""
+"""`graspal report DIR [DIR …] [--out OUT] [--query-time T …] [--test paired] [--count-update]`: a report over
+recorded runs."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from graspal.evaluation.significance import TESTS
 from graspal.report.writer import write_report
 
 
@@ -16,6 +18,11 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--out", type=Path, help="output directory (default: DIR/report for one DIR)")
     parser.add_argument("--query-time", type=float, action="append", dest="query_times",
                         help="t of Q_t in seconds, repeatable (default: 30 and 1, as 000)")
+    parser.add_argument("--test", choices=TESTS, default="unpaired",
+                        help="Table I's test: 000's unpaired randomization test (default) or the paired sign-flip "
+                             "test over episodes that share a seed")
+    parser.add_argument("--count-update", action="store_true",
+                        help="Q_t adds the network's update to CT (settings named Q_t+update; not 000's Q_t)")
     args = parser.parse_args(argv)
     missing = [str(d) for d in args.dirs if not d.is_dir()]
     if missing:
@@ -29,6 +36,6 @@ def main(argv: list[str]) -> int:
     if any(t < 0 for t in times):
         print(f"graspal report: --query-time {times}: expected non-negative seconds", file=sys.stderr)
         return 2
-    path = write_report(args.dirs, out, times)
+    path = write_report(args.dirs, out, times, test=args.test, count_update=args.count_update)
     print(f"graspal report: {path} (and {path.with_suffix('.html').name}, figures and CSVs beside it)")
     return 0

@@ -39,9 +39,7 @@ def learning_curves(
             ax.axhline(asymptote, color="0.4", linestyle="--", linewidth=1.0, label="whole training set")
         if setting.t is not None:
             ax.axvline(result.horizon, color="0.2", linestyle=":", linewidth=1.0, label="ALC horizon")
-            ax.set_xlabel(f"{setting.t:g} s × queries + computation time (s)")
-        else:
-            ax.set_xlabel("number of queries")
+        ax.set_xlabel(setting.axis)
         ax.set_ylabel("test accuracy (novel objects)")
         ax.set_title(f"{setting.name}: mean over episodes, mean filter over {FILTER_STEPS} steps")
         ax.grid(True, linewidth=0.4, alpha=0.5)
@@ -51,15 +49,15 @@ def learning_curves(
 
 
 def validation_accuracy(series: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> bytes:
-    """Validation accuracy per epoch, one line per network (001 Fig. 9)."""
+    """Held-out training-object accuracy (validation) per epoch, one line per network (001 Fig. 9)."""
     with style.context("default"):
         fig = Figure(figsize=(7.0, 4.2))
         ax = fig.subplots()
         for name, (epoch, acc) in series.items():
             ax.plot(epoch, acc, label=name, linewidth=1.4)
         ax.set_xlabel("epoch")
-        ax.set_ylabel("validation accuracy")
-        ax.set_title("validation accuracy per epoch (mean over runs of each network)")
+        ax.set_ylabel("held-out training-object accuracy (per sample)")
+        ax.set_title("validation on held-out training-object trials (mean over runs of each network)")
         ax.grid(True, linewidth=0.4, alpha=0.5)
         ax.legend(loc="best", fontsize="small")
         fig.tight_layout()

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from omegaconf import OmegaConf
 
-from graspal.evaluation.curves import LearningCurve
+from graspal.evaluation.curves import SECONDS, LearningCurve
 from graspal.query.curve import COLUMNS
 from graspal.training.evaluate import CSV_COLUMNS
 from graspal.training.fit import METRICS_COLUMNS
@@ -21,6 +21,8 @@ CURVE = "query/curve.csv"
 SUMMARY = "query/summary.json"
 METRICS = "train/metrics.csv"
 NOVEL = "train/novel_objects.csv"
+TRAIN_SUMMARY = "train/summary.json"
+TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")  # its blocks
 CURVE_COLUMNS = COLUMNS  # as the query stage writes them (graspal.query.curve)
 NOVEL_COLUMNS = CSV_COLUMNS  # as the train stage writes them (graspal.training.evaluate)
 TOTAL = "Total"  # the train stage's last row; the report adds its own totals
@@ -37,7 +39,8 @@ class Job:
     path: Path
     motivator: str | None  # hydra.runtime.choices.motivator (else the _target_'s class name), with the
     # job's own motivator.* overrides, e.g. "ee lookahead=head", so that a sweep over an option compares them
-    network: str | None  # hydra.runtime.choices.network, else the _target_'s class name
+    network: str | None  # hydra.runtime.choices.network, else the _target_'s class name, with the job's own
+    # train.* overrides, e.g. "conv3 trials=300", so that a sweep over the training set's size compares them
     seed: int | None
 
 
@@ -59,16 +62,19 @@ class NovelObject:
     converged_attempts: int
     quiescent_correct: int
     quiescent_attempts: int
+    expected: str = ""  # "graspable" or why not, as the backend stated it; "" unknown
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
 class TrainRun:
-    """One training of 001: validation accuracy per epoch and, if recorded, novel-object results."""
+    """One training of 001: held-out training-object accuracy per epoch and, if recorded, novel-object results."""
 
     job: Job
     epoch: np.ndarray  # (E,) int
-    val_accuracy: np.ndarray  # (E,) float
+    val_accuracy: np.ndarray  # (E,) float: accuracy on the held-out training-object trials, per sample
     novel_objects: tuple[NovelObject, ...] | None
+    scores: dict[str, tuple[float, float]] | None = None  # train/summary.json: block -> (accuracy, majority's)
+    warnings: tuple[str, ...] = ()  # train/summary.json "warnings": e.g. a network that learned nothing
 
 
 @dataclass(frozen=True)
@@ -154,6 +160,8 @@ def read_job(path: Path) -> Job:
         motivator, network = _choice(config, choices, "motivator"), _choice(config, choices, "network")
         if motivator is not None:
             motivator = " ".join([motivator, *_option_overrides(config, runtime, "motivator")])
+        if network is not None:  # a sweep over a training option (train.trials=150,300) compares its values
+            network = " ".join([network, *_option_overrides(config, runtime, "train")])
         seed = OmegaConf.select(config, "seed", default=None)
     except Exception as err:  # yaml and omegaconf raise many types; any of them means unreadable
         raise RunError(f"{path / '.hydra'}: unreadable config ({err})") from None
@@ -195,7 +203,7 @@ def read_curve(path: Path) -> LearningCurve:
     rows = _rows(path, CURVE_COLUMNS)
     if not rows:
         raise RunError(f"{path}: no rows; expected query 0 at least")
-    values = {c: [] for c in ("accuracy", "selection_s", "update_s")}
+    values = {c: [] for c in ("accuracy", *SECONDS)}
     for i, row in enumerate(rows, start=1):
         if _number(path, i, "query", row["query"]) != i - 1:
             raise RunError(f"{path}: row {i}, query={row['query']!r}: expected {i - 1} (queries 0, 1, 2, ...)")
@@ -244,8 +252,23 @@ def read_novel_objects(path: Path) -> tuple[NovelObject, ...]:
         if counts[0] > counts[1] or counts[2] > counts[3]:
             raise RunError(f"{path}: row {i}: more correct predictions than attempts")
         if r["target"] != TOTAL:
-            out.append(NovelObject(r["target"], *counts))
+            out.append(NovelObject(r["target"], *counts, r["expected"]))
     return tuple(out)
+
+
+def read_train_summary(path: Path) -> tuple[dict[str, tuple[float, float]] | None, tuple[str, ...]]:
+    """Optional ``train/summary.json``: (accuracy, majority-class accuracy) per block of TRAIN_SCORES, and
+    the warnings; (None, ()) for a run without one or one written before those blocks existed."""
+    if not path.is_file():
+        return None, ()
+    try:
+        summary = json.loads(path.read_text())
+        scores = {k: (float(summary[k]["accuracy"]), float(summary[k]["majority_accuracy"])) for k in TRAIN_SCORES}
+    except KeyError:
+        return None, ()
+    except (ValueError, TypeError, AttributeError) as err:
+        raise RunError(f"{path}: expected the train stage's summary ({err})") from None
+    return scores, tuple(str(w) for w in summary.get("warnings", []))
 
 
 def _load_train(job: Job) -> TrainRun:
@@ -253,7 +276,7 @@ def _load_train(job: Job) -> TrainRun:
         raise RunError(f"{job.path / '.hydra'}: no network (hydra.runtime.choices.network or network._target_)")
     epoch, acc = read_metrics(job.path / METRICS)
     novel = read_novel_objects(job.path / NOVEL) if (job.path / NOVEL).is_file() else None
-    return TrainRun(job, epoch, acc, novel)
+    return TrainRun(job, epoch, acc, novel, *read_train_summary(job.path / TRAIN_SUMMARY))
 
 
 def _load_query(job: Job) -> QueryRun:

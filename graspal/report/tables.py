@@ -45,30 +45,40 @@ def table2(
     order: Sequence[str],
     labels: Mapping[str, str],
     results: Sequence[SettingResult],
-    computation_s: Mapping[str, np.ndarray],
+    seconds: Mapping[str, Mapping[str, np.ndarray]],
 ) -> tuple[Table, Csv]:
-    """000 Table II: mean ± std of ALC over episodes per setting, and mean computation time per query."""
+    """000 Table II: mean ± std of ALC over episodes per setting, and mean CT per query.
+
+    ``seconds[name]`` holds each episode's mean ``selection_s`` (CT, the motivator's scoring and choice),
+    ``update_s`` and ``robot_s`` per query; the last two are shown beside CT, never inside it.
+    """
     names = [r.setting.name for r in results]
-    out = Csv(("motivator", "label", "episodes",
-               *(f"alc_{s}_{m}" for s in names for m in ("mean", "std")), "ct_mean_s", "ct_std_s"))
+    times = (("selection_s", "ct"), ("update_s", "update"), ("robot_s", "robot"))
+    out = Csv(("motivator", "label", "episodes", *(f"alc_{s}_{m}" for s in names for m in ("mean", "std")),
+               *(f"{short}_{m}_s" for _, short in times for m in ("mean", "std"))))
     shown = []
     for name in order:
-        episodes = len(computation_s[name])
+        episodes = len(seconds[name]["selection_s"])
         cells: list[str] = [labels[name], str(episodes)]
         numbers: list[object] = [name, labels[name], episodes]
         for r in results:
             mean, std = mean_std(r.alc[name])
             cells.append(f"{number(mean)} ± {number(std)}")
             numbers += [mean, std]
-        ct_mean, ct_std = mean_std(computation_s[name])
-        cells.append(f"{ct_mean:.3g}")
+        for column, _ in times:
+            mean, std = mean_std(seconds[name][column])
+            cells.append(f"{mean:.3g}")
+            numbers += [mean, std]
         shown.append(tuple(cells))
-        out.rows.append((*numbers, ct_mean, ct_std))
+        out.rows.append(tuple(numbers))
     caption = (
-        "Mean ± sample std over episodes of the ALC, and the mean computation time (selection + "
-        "update) per query, CT (000 Table II)."
+        "Mean ± sample std over episodes of the ALC, and the mean computation time per query, CT (000 Table "
+        "II): the motivator's scoring of U_s and choice of x* alone. Beside it, not part of it: the network's "
+        "update after each query, and the robot's time (drawing U_s and U_e and answering x*; live: the new "
+        "scene's set-up and rendering and the trial)."
     )
-    return Table(("motivator", "episodes", *(f"ALC({s})" for s in names), "CT (s)"), tuple(shown), caption), out
+    header = ("motivator", "episodes", *(f"ALC({s})" for s in names), "CT (s)", "update (s)", "robot (s)")
+    return Table(header, tuple(shown), caption), out
 
 
 def table1(
@@ -77,8 +87,8 @@ def table1(
     tests: Mapping[str, Mapping[tuple[str, str], RandomizationResult]],
 ) -> tuple[Table, Csv]:
     """000 Table I: for each ordered pair, the settings where the row is significantly better."""
-    out = Csv(("setting", "row", "column", "difference", "p_greater", "p_less", "p_two_sided",
-               "exact", "splits", "row_better"))
+    out = Csv(("setting", "row", "column", "test", "episodes_row", "episodes_column", "difference", "p_greater",
+               "p_less", "p_two_sided", "smallest_p", "exact", "splits", "row_better"))
     shown = []
     for row in order:
         cells = [labels[row]]
@@ -89,23 +99,24 @@ def table1(
             cells.append(", ".join(s for s, pairs in tests.items() if pairs[row, col].better()))
             for s, pairs in tests.items():
                 t = pairs[row, col]
-                out.rows.append((s, row, col, t.difference, t.p_greater, t.p_less, t.p_two_sided,
-                                 int(t.exact), t.splits, int(t.better())))
+                out.rows.append((s, row, col, t.test, *t.sizes, t.difference, t.p_greater, t.p_less,
+                                 t.p_two_sided, t.smallest_p, int(t.exact), t.splits, int(t.better())))
         shown.append(tuple(cells))
     caption = (
         "An entry names the settings in which the row's motivator is significantly better than the "
-        "column's (randomization test over episodes, p < 0.05); no entry: not significant (000 Table I)."
+        "column's (the test named under Method, over episodes, p < 0.05); no entry: not significant (000 Table I)."
     )
     return Table(("", *(labels[c] for c in order)), tuple(shown), caption), out
 
 
-NOVEL_COLUMNS = ("network", "object", "converged_correct", "converged_attempts", "quiescent_correct",
+NOVEL_COLUMNS = ("network", "object", "expected", "converged_correct", "converged_attempts", "quiescent_correct",
                  "quiescent_attempts", "accuracy")
 
 
 def novel_objects(network: str, runs: int, objects: Sequence[NovelObject], into: Csv) -> Table:
     """001 Table I for one network: correct predictions over attempts per outcome, summed over runs."""
     totals: dict[str, list[int]] = {}
+    expected = {o.name: o.expected for o in objects}
     for o in objects:
         counts = totals.setdefault(o.name, [0, 0, 0, 0])
         for i, v in enumerate((o.converged_correct, o.converged_attempts, o.quiescent_correct, o.quiescent_attempts)):
@@ -114,11 +125,12 @@ def novel_objects(network: str, runs: int, objects: Sequence[NovelObject], into:
     shown = []
     for name, (cc, ca, qc, qa) in totals.items():
         accuracy = (cc + qc) / (ca + qa) if ca + qa else float("nan")
-        shown.append((name, _fraction(cc, ca), _fraction(qc, qa),
+        shown.append((name, expected.get(name, ""), _fraction(cc, ca), _fraction(qc, qa),
                       "n/a" if math.isnan(accuracy) else f"{100 * accuracy:.2f}%"))
-        into.rows.append((network, name, cc, ca, qc, qa, accuracy))
+        into.rows.append((network, name, expected.get(name, ""), cc, ca, qc, qa, accuracy))
     caption = (
         f"{network}: correct predictions / grasp attempts per controller outcome on novel objects, "
-        f"summed over {runs} run(s); '-': no attempt ended in that state (001 Table I)."
+        f"summed over {runs} run(s); '-': no attempt ended in that state (001 Table I). Expected: "
+        "graspable, or why the object is not (a cause a depth image shows), as the backend states it."
     )
-    return Table(("object", "converged", "quiescent", "accuracy"), tuple(shown), caption)
+    return Table(("object", "expected", "converged", "quiescent", "accuracy"), tuple(shown), caption)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Sequence
 from functools import reduce
 from pathlib import Path
@@ -10,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
-from graspal.evaluation.curves import Setting, mean_filter, settings
-from graspal.evaluation.significance import SIGNIFICANCE_RULE
+from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
+from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
 from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
 from graspal.report import figures
 from graspal.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
@@ -85,13 +86,19 @@ def _runs_section(rep: _Report, episodes: Episodes, budget: int | None, problems
     rep.csv("problems.csv", Csv(("run", "status", "reason"), listed))
 
 
-def _method_section(rep: _Report, results: list[SettingResult], episodes: Episodes, asymptote: float | None) -> None:
+def _method_section(rep: _Report, results: list[SettingResult], episodes: Episodes, asymptote: float | None,
+                    test: str) -> None:
+    timed = [r.setting for r in results if r.setting.t is not None]
+    update = ("; the network's update after each query is added too, so those settings are named "
+              "Q_t+update (not 000's Q_t)") if any(s.count_update for s in timed) else (
+              "; not the network's update after the query (Table II shows it beside CT) nor the robot's time")
     items = [
-        "Q_A: x = number of queries. Q_t: x = t·(number of queries) + the measured computation time "
-        "(selection + update) of those queries; query 0, the network trained on the initial L, is at x = 0.",
+        "Q_A: x = number of queries. Q_t: x = t·(number of queries) + the measured computation time CT of "
+        "those queries: the motivator's scoring of U_s and choice of x* (000 Table II)" + update +
+        "; query 0, the network trained on the initial L, is at x = 0.",
         ALC_RULE,
         "Horizon rule: " + HORIZON_RULE,
-        SIGNIFICANCE_RULE,
+        SIGNIFICANCE_RULES[test],
         "Figures: mean over episodes at fixed x (the grid is each motivator's mean x of query k, kept "
         f"where every episode has data), then a centred mean filter over {figures.FILTER_STEPS} steps. "
         "Tables: mean ± sample standard deviation (ddof = 1) over episodes.",
@@ -117,8 +124,7 @@ def _figures_section(rep: _Report, results: list[SettingResult], asymptote: floa
     rep.add(Heading("Learning curves (000 Figs. 6–8)"))
     points = Csv(("setting", "motivator", "x", "mean_accuracy", "filtered_accuracy"))
     for r in results:
-        axis = "the number of queries" if r.setting.t is None else f"{r.setting.t:g} s per query + computation time"
-        caption = (f"{r.setting.name}: mean test accuracy over episodes against {axis}, "
+        caption = (f"{r.setting.name}: mean test accuracy over episodes against {r.setting.axis}, "
                    f"mean filter over {figures.FILTER_STEPS} steps.")
         rep.image(f"curves_{r.setting.name}.png", figures.learning_curves(r, labels, colours, asymptote), caption)
         for n, (x, y) in r.curves.items():
@@ -128,38 +134,86 @@ def _figures_section(rep: _Report, results: list[SettingResult], asymptote: floa
 
 
 def _episodes_csv(rep: _Report, results: list[SettingResult], episodes: Episodes) -> Csv:
-    out = Csv(("run", "motivator", "seed", "queries", "mean_selection_s", "mean_update_s",
+    out = Csv(("run", "motivator", "seed", "queries", *(f"mean_{s}" for s in SECONDS),
                *(f"alc_{r.setting.name}" for r in results)))
     for n, runs in episodes.items():
         for i, run in enumerate(runs):
             c = run.curve
-            out.rows.append((rep.name(run.job.path), n, run.job.seed, c.queries, float(c.selection_s[1:].mean()),
-                             float(c.update_s[1:].mean()), *(float(r.alc[n][i]) for r in results)))
+            out.rows.append((rep.name(run.job.path), n, run.job.seed, c.queries, *(c.mean_s(s) for s in SECONDS),
+                             *(float(r.alc[n][i]) for r in results)))
     return out
 
 
-def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting]) -> None:
+def reachable_p(tests: Sequence[RandomizationResult]) -> str:
+    """What p the comparisons' episode counts allow at all, and whether p < ALPHA is among it (000 §V)."""
+    if not tests:
+        return "One motivator only: nothing to compare."
+    bounds = sorted({(t.test, tuple(sorted(t.sizes)), t.exact, t.smallest_p) for t in tests}, key=lambda b: b[1:])
+    formulas = {"unpaired": "exact, n vs m episodes: 2/C(n+m, n) when n = m, else 1/C(n+m, n)",
+                "paired": "exact, n pairs: 2/2^n"}
+    parts = [(f"{n} pairs" if kind == "paired" else f"{n} vs {m} episodes") + ("" if exact else " (Monte Carlo)")
+             + f": {p:.3g}" for kind, (n, m), exact, p in bounds]
+    text = (f"The smallest two-sided p a comparison can reach at these episode counts, whatever the ALCs "
+            f"({'; '.join(formulas[k] for k in sorted({b[0] for b in bounds}))}): " + "; ".join(parts) + ". ")
+    if all(p >= ALPHA for *_, p in bounds):
+        return text + f"None can fall below {ALPHA}: this table is empty by construction; run more episodes."
+    if any(p >= ALPHA for *_, p in bounds):
+        return text + f"Comparisons at {ALPHA} or above cannot be significant, whatever their ALCs."
+    return text + f"Every comparison can reach p < {ALPHA}."
+
+
+def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], test: str) -> None:
     curves = {n: [r.curve for r in rs] for n, rs in episodes.items()}
     results = [evaluate_setting(curves, s) for s in chosen]
     recorded = [r.asymptote for rs in episodes.values() for r in rs if r.asymptote is not None]
     asymptote = float(np.mean(recorded)) if recorded else None
-    _method_section(rep, results, episodes, asymptote)
+    _method_section(rep, results, episodes, asymptote, test)
     _figures_section(rep, results, asymptote)
 
     order = list(episodes)
     labels = {n: label(n) for n in order}
-    computation = {n: np.array([r.curve.mean_computation_s() for r in rs]) for n, rs in episodes.items()}
-    shown, numbers = table2(order, labels, results, computation)
+    seconds = {n: {s: np.array([r.curve.mean_s(s) for r in rs]) for s in SECONDS} for n, rs in episodes.items()}
+    shown, numbers = table2(order, labels, results, seconds)
     rep.add(Heading("Table II: ALC and computation time"), shown)
     rep.csv("table2.csv", numbers)
     rep.csv("episodes.csv", _episodes_csv(rep, results, episodes))
-    shown, numbers = table1(order, labels, {r.setting.name: pairwise(r.alc) for r in results})
-    rep.add(Heading("Table I: significant differences"), shown)
+    seeds = {n: [r.job.seed for r in rs] for n, rs in episodes.items()}
+    tests = {r.setting.name: pairwise(r.alc, test=test, seeds=seeds) for r in results}
+    shown, numbers = table1(order, labels, tests)
+    rep.add(Heading("Table I: significant differences"), shown,
+            Paragraph(f"Test: {test}. " + reachable_p([t for pairs in tests.values() for t in pairs.values()])))
     rep.csv("table1.csv", numbers)
 
 
+def natural(text: str) -> list[int | str]:
+    """Sort key that orders the numbers inside labels by value."""
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
+
+
+def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[TrainRun]) -> None:
+    """Each network's three accuracies beside the majority class's (train/summary.json), and its warnings."""
+    heads = {"heldout_training_objects": "held-out training objects, per sample",
+             "novel_objects_per_sample": "novel objects, per sample",
+             "novel_objects_per_trial": "novel objects, per trial (K summed predictions)"}
+    shown, numbers = [], Csv(("network", "runs", *(f"{k}_{m}" for k in heads for m in ("accuracy", "majority"))))
+    for net in networks:
+        runs = [r.scores for r in train if r.job.network == net and r.scores is not None]
+        if runs:
+            means = [float(np.mean([r[k][i] for r in runs])) for k in heads for i in (0, 1)]
+            shown.append((net, str(len(runs)), *(f"{a:.3f} ({m:.3f})" for a, m in zip(means[::2], means[1::2]))))
+            numbers.rows.append((net, len(runs), *means))
+    if shown:
+        rep.add(Table(("network", "runs", *heads.values()), tuple(shown),
+                      "Accuracy, mean over runs at each run's best epoch; in brackets, the accuracy of always "
+                      "predicting the majority class (the base rate to beat)."))
+        rep.csv("accuracy.csv", numbers)
+    warned = tuple(f"{r.job.network} ({rep.name(r.job.path)}): {w}" for r in train for w in r.warnings)
+    if warned:
+        rep.add(Heading("Warnings: networks that learned nothing, inputs out of scale", 3), Bullets(warned))
+
+
 def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
-    networks = sorted({r.job.network for r in train})
+    networks = sorted({r.job.network for r in train}, key=natural)  # "conv3 trials=300" before "… trials=1200"
     series, points, rows = {}, Csv(("network", "epoch", "runs", "mean_val_accuracy")), []
     for net in networks:
         runs = [r for r in train if r.job.network == net]
@@ -169,11 +223,13 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
         points.rows += [(net, int(e), len(runs), float(a)) for e, a in zip(epochs, acc)]
         if epochs.size:
             rows.append((net, str(len(runs)), str(int(epochs[-1])), f"{acc[-1]:.3f}", f"{acc.max():.3f}"))
-    rep.add(Heading("Training: validation accuracy (001 Fig. 9)"))
+    rep.add(Heading("Training: held-out training-object accuracy (001 Fig. 9)"))
     rep.image("val_accuracy.png", figures.validation_accuracy(series),
-              "Validation accuracy per epoch, mean over the runs of each network (epochs all its runs have).")
-    rep.add(Table(("network", "runs", "last epoch", "last val accuracy", "best val accuracy"), tuple(rows)))
+              "Accuracy per sample on the training-object trials held out for validation (val_accuracy), per "
+              "epoch, mean over the runs of each network (epochs all its runs have).")
+    rep.add(Table(("network", "runs", "last epoch", "last held-out accuracy", "best held-out accuracy"), tuple(rows)))
     rep.csv("val_accuracy.csv", points)
+    _accuracy_table(rep, networks, train)
 
     novel = Csv(NOVEL_COLUMNS)
     tables = []
@@ -186,17 +242,22 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
         rep.csv("novel_objects.csv", novel)
 
 
-def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[float] = (30.0, 1.0)) -> Path:
+def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[float] = (30.0, 1.0), *,
+                 test: str = "unpaired", count_update: bool = False) -> Path:
     """Write ``report.md``, ``report.html`` (images embedded), PNGs and CSVs into ``out_dir``.
 
     ``run_dirs`` are Hydra job dirs or directories holding them (a multirun dir: see
-    :func:`expand_multirun`). Every number comes from the recorded files; the same runs give the
-    same bytes. Returns the Markdown file's path.
+    :func:`expand_multirun`). ``test``: Table I's significance test, one of TESTS (000's unpaired
+    randomization test, or the paired sign-flip test over shared seeds). ``count_update``: Q_t adds
+    the network's update to CT (settings named Q_t+update). Every number comes from the recorded
+    files; the same runs give the same bytes. Returns the Markdown file's path.
     """
     if not run_dirs:
         raise ValueError("run_dirs: expected at least one run directory")
+    if test not in TESTS:
+        raise ValueError(f"test={test!r}: expected one of {', '.join(TESTS)}")
     try:
-        chosen = settings(query_times)
+        chosen = settings(query_times, count_update)
     except ValueError as err:
         raise ValueError(f"query_times={list(query_times)!r}: {err}") from None
     unique: dict[str, Path] = {}  # each job once, at its first place
@@ -222,7 +283,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         f"{len(problems)} problem(s) listed under Runs."))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
-        _query_sections(rep, episodes, chosen)
+        _query_sections(rep, episodes, chosen, test)
     if sweep.train:
         _train_sections(rep, sweep.train)
     rep.add(Heading("Files"), Bullets(tuple(sorted([*rep.files, MARKDOWN, HTML]))))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import logging
 import multiprocessing as mp
+import os
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -29,6 +30,7 @@ from graspal.trial import trial_seed
 
 log = logging.getLogger(__name__)
 SOURCES = "sources.json"  # the shards later stages read, whether recorded here or adopted
+OBJECTS = "objects.json"  # target object -> "graspable" or why not, where the backend knows (object_notes)
 
 
 def trial_split(trial_id: int, test_fraction: float) -> str:
@@ -91,12 +93,15 @@ class Collect:
             return {"shards": len(files), "recorded": True}
         if not isinstance(backend, LiveBackend):
             raise schema.ConfigError(f"backend._target_={ctx.cfg.backend._target_!r}: neither a live nor a recorded backend")
+        notes = getattr(backend, "object_notes", None)  # optional: the designer's expectation per object
+        if notes is not None:
+            (ctx.out / OBJECTS).write_text(json.dumps(notes(), indent=1, sort_keys=True))
         return self._collect(ctx, ctx.settings, backend.max_workers)
 
     def _collect(self, ctx: StageContext, settings: CollectConfig, max_workers: int) -> dict[str, Any]:
         schema.require(settings.workers <= max_workers, "collect.workers", settings.workers,
                        f"at most {max_workers} for backend {ctx.cfg.backend._target_}")
-        k = settings.workers
+        k = settings.workers or min(os.cpu_count() or 1, max_workers, settings.trials)
         cfg = OmegaConf.to_container(ctx.cfg, resolve=True)
         plans = [
             WorkerPlan(w, tuple(range(w, settings.trials, k)), ctx.out / f"shard-{w}.mcap", cfg)  # type: ignore[arg-type]

@@ -15,7 +15,7 @@ from graspal.errors import InputError
 from graspal.labelling import build_dataset
 from graspal.orchestrator import StageContext
 from graspal.recording import read_trials
-from graspal.stages.collect import sources
+from graspal.stages.collect import OBJECTS, sources
 
 TRAIN, TEST, BALANCE = "train.npz", "test.npz", "balance.json"
 
@@ -44,6 +44,9 @@ class Label:
             if split not in dataset.samples or len(dataset.samples[split]) == 0:
                 raise InputError(f"label: no labelled {split} trials in {ctx.inputs['collect']}; collect more trials")
             dataset.samples[split].save(ctx.out / file)
+        notes = ctx.inputs["collect"] / OBJECTS
+        if notes.is_file():  # the designer's expectation per target, for the novel-object table
+            (ctx.out / OBJECTS).write_text(notes.read_text())
         balance = dataset.balance()
         (ctx.out / BALANCE).write_text(json.dumps(balance, indent=2, sort_keys=True))
         train, test = dataset.samples["train"], dataset.samples["test"]

@@ -27,8 +27,7 @@ SUMMARY = "summary.json"
 
 def is_live(cfg: DictConfig, settings: QueryConfig) -> bool:
     """Whether queries run on the robot: mode live, or auto with a live backend chosen."""
-    backend = cfg.get("backend")
-    live_backend = backend is not None and hasattr(schema.plugin_class(backend, "backend"), "execute")
+    live_backend = schema.chosen(cfg, "backend") and hasattr(schema.plugin_class(cfg.backend, "backend"), "execute")
     if settings.mode == "live":
         require(live_backend, "query.mode", settings.mode, "a live backend (+backend=pybullet or +backend=ros)")
     return settings.mode == "live" or (settings.mode == "auto" and live_backend)
@@ -67,7 +66,7 @@ class Query:
             def on_row(row: CurveRow) -> None:
                 if row.query > 0:
                     bar.update(1)
-                show(bar, acc=row.accuracy, s_per_query=row.selection_s + row.update_s)
+                show(bar, acc=row.accuracy, s_per_query=row.selection_s + row.robot_s + row.update_s)
 
             source = None
             if live:
@@ -79,7 +78,11 @@ class Query:
             curve = run_episode(network, motivator, train, test, settings, seed, ctx.out,
                                 device=ctx.fabric.device, on_row=on_row, source=source)
         last = curve[-1]
-        computation = [r.selection_s + r.update_s for r in curve[1:]]
+
+        def mean(seconds: str) -> float:
+            values = [getattr(r, seconds) for r in curve[1:]]
+            return sum(values) / len(values) if values else 0.0
+
         summary = {
             "motivator": ctx.cfg.motivator._target_,
             "seed": seed,
@@ -87,7 +90,9 @@ class Query:
             "queries": len(curve) - 1,
             "initial_accuracy": curve[0].accuracy,
             "final_accuracy": last.accuracy,
-            "mean_computation_s": sum(computation) / len(computation) if computation else 0.0,
+            "mean_computation_s": mean("selection_s"),  # 000's CT: the motivator's scoring and choice
+            "mean_robot_s": mean("robot_s"),  # drawing U_s, U_e and answering x* (live: scene, rendering, trial)
+            "mean_update_s": mean("update_s"),  # the network's update after each query
             "torch_threads": torch.get_num_threads(),
             "device": str(ctx.fabric.device),
             "mode": "live" if live else "pool",
@@ -96,4 +101,5 @@ class Query:
             summary["asymptote"] = json.loads((ctx.inputs["train"] / TRAIN_SUMMARY).read_text())["asymptote"]
         (ctx.out / SUMMARY).write_text(json.dumps(summary, indent=2))
         (ctx.out / "curve.png").write_bytes(episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))
-        return {k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s")}
+        return {k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s",
+                                        "mean_update_s")}

@@ -24,5 +24,6 @@ class Report:
     def run(self, ctx: StageContext) -> dict[str, Any]:
         settings: ReportConfig = ctx.settings
         runs = sorted({str(path.parent) for path in ctx.inputs.values()}) or [str(ctx.run.root)]
-        path = write_report([Path(r) for r in runs], ctx.out, settings.query_times)
+        path = write_report([Path(r) for r in runs], ctx.out, settings.query_times, test=settings.test,
+                            count_update=settings.count_update)
         return {"report": str(path)}

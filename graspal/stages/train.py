@@ -1,24 +1,52 @@
-"""train: fit the chosen network to the whole labelled training set (001 §II-D, Lightning), then test it
-on the novel objects: 001's Table I (K = 5 summed predictions per trial, 001 §III) and the per-sample
-test accuracy that 000 §V calls the asymptote of the learning curves."""
+"""train: fit the chosen network to the whole labelled training set (001 §II-D, Lightning), then test it.
+
+Three accuracies, each beside its base rate (the fraction γ = 1 and the accuracy of always predicting
+the majority class):
+
+- held-out training-object accuracy: per sample, on the training trials held out for validation, at
+  the best epoch (001 Fig. 9's validation accuracy);
+- novel-object accuracy per sample: every test frame alone; 000 §V calls it the asymptote of the
+  learning curves (kept as ``asymptote`` in summary.json, which the query stage reads);
+- novel-object accuracy per trial: 001 Table I, K summed predictions per trial (001 §III).
+
+Where a network predicts one class for everything or is no better than the base rate (normalised error
+≥ 0.9), ``warnings`` in summary.json and in the headline say so, as do input-scaling problems.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 from typing import Any
 
+from graspal.errors import InputError
 from graspal.orchestrator import StageContext
 from graspal.samples import Samples
+from graspal.stages.collect import OBJECTS
 from graspal.stages.label import TEST, TRAIN
 from graspal.training.checkpoint import load_weights
 from graspal.training.config import TrainConfig
-from graspal.training.data import split_by_trial
-from graspal.training.evaluate import write_novel_objects
+from graspal.training.data import first_trials, split_by_trial, subsample_frames
+from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
 from graspal.training.fit import fit
-from graspal.training.predict import accuracy, predict_trials
+from graspal.training.inputs import input_check
+from graspal.training.predict import predict_trials, probabilities
 
 SUMMARY = "summary.json"
+
+
+def _expected(path: Path) -> dict[str, str] | None:
+    """The label stage's copy of the backend's expectation per target object, when it has one."""
+    if not path.is_file():
+        return None
+    try:
+        notes = json.loads(path.read_text())
+    except ValueError as err:
+        raise InputError(f"{path}: not JSON ({err}); expected {{object: expected outcome}}") from None
+    if not isinstance(notes, dict) or not all(isinstance(v, str) for v in notes.values()):
+        raise InputError(f"{path}: expected a JSON object mapping object names to expected outcomes")
+    return notes
 
 
 class Train:
@@ -33,24 +61,47 @@ class Train:
     def run(self, ctx: StageContext) -> dict[str, Any]:
         settings: TrainConfig = ctx.settings
         seed = int(ctx.cfg.seed)
-        labelled = Samples.load(ctx.inputs["label"] / TRAIN)
+        labelled = first_trials(Samples.load(ctx.inputs["label"] / TRAIN), settings.trials)
         test = Samples.load(ctx.inputs["label"] / TEST)
         train, val = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
+        inputs, warnings = input_check(network, train)
         result = fit(network, train, val, settings, ctx.out, seed,
                      accelerator=ctx.cfg.fabric.accelerator, precision=ctx.cfg.fabric.precision)
         load_weights(network, result.best_checkpoint)
-        novel = write_novel_objects(predict_trials(network, test, settings.predictions_per_trial,
-                                                   settings.eval_batch_size), ctx.out)
+
+        def scores(samples: Samples) -> Scores:
+            return Scores.of(samples.y, probabilities(network, samples, settings.eval_batch_size).argmax(1).numpy())
+
+        scored = {
+            "heldout_training_objects": scores(subsample_frames(val, settings.subsample)),  # those fit validated on
+            "novel_objects_per_sample": scores(test),
+            "novel_objects_per_trial": write_novel_objects(
+                predict_trials(network, test, settings.predictions_per_trial, settings.eval_batch_size), ctx.out,
+                _expected(ctx.inputs["label"] / OBJECTS)),
+        }
+        names = {"heldout_training_objects": "held-out training objects, per sample",
+                 "novel_objects_per_sample": "novel objects, per sample",
+                 "novel_objects_per_trial": f"novel objects, per trial (K = {settings.predictions_per_trial})"}
+        warnings = [w for key, s in scored.items() if (w := learned_nothing(names[key], s))] + warnings
+        heldout, sample, trial = scored.values()
         summary = {
             **result.summary(),
-            "asymptote": accuracy(network, test, settings.eval_batch_size),  # per test sample, as query curves
-            "novel_objects": dataclasses.asdict(novel),
+            **{key: dataclasses.asdict(s) for key, s in scored.items()},
+            "predictions_per_trial": settings.predictions_per_trial,
+            "asymptote": sample.accuracy,  # 000 §V, read by the query stage: novel-object accuracy per sample
+            "inputs": inputs,
+            "warnings": warnings,
         }
         (ctx.out / SUMMARY).write_text(json.dumps(summary, indent=2))
         return {
-            "best_val_accuracy": result.best_val_accuracy,
-            "asymptote": summary["asymptote"],
-            "novel_trial_accuracy": novel.accuracy,
-            "normalised_error": novel.normalised_error,
+            "heldout_training_object_accuracy": heldout.accuracy,
+            "heldout_majority_accuracy": heldout.majority_accuracy,
+            "novel_object_accuracy_per_sample": sample.accuracy,
+            "novel_majority_accuracy_per_sample": sample.majority_accuracy,
+            "novel_object_accuracy_per_trial": trial.accuracy,
+            "novel_majority_accuracy_per_trial": trial.majority_accuracy,
+            "novel_gamma1_fraction_per_trial": trial.base_rate,
+            "novel_normalised_error_per_trial": trial.normalised_error,
+            "warnings": warnings,
         }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Optional
 
 import torch
 
@@ -50,18 +51,28 @@ class TrainConfig:
     epochs: int = 250  # passes over the training set (001 §IV: validation accuracy levels off by 250)
     batch_size: int = 128  # minibatch size (neither paper gives one; B = 128 of 000 §IV-D)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)  # the update rule
+    trials: Optional[int] = None  # use the first N labelled training-object trials (by id); null: all of them
     subsample: float = 1.0  # fraction of each trial's frames kept, evenly spaced in time (001 §II-C: 0.25)
     val_fraction: float = 0.2  # share of training trials the stage holds out for validation (split_by_trial)
     predictions_per_trial: int = 5  # K frames whose summed predictions decide a trial (001 §III)
     eval_batch_size: int = 256  # forward batch size for validation and prediction
     log_every_n_steps: int = 10  # how often step metrics reach the CSV and TensorBoard logs
+    class_balance: bool = False  # weight the cross-entropy by inverse class frequency of the training set
+    patience: int = 0  # stop after this many epochs without a better held-out accuracy; 0: train every epoch
+    checkpoint_every: int = 10  # last.ckpt every this many epochs (and at the last); best.ckpt on each improvement
 
     def __post_init__(self) -> None:
         require(self.epochs > 0, "epochs", self.epochs, "a positive integer")
         require(self.batch_size > 0, "batch_size", self.batch_size, "a positive integer")
+        require(self.trials is None or self.trials >= 2, "trials", self.trials,
+                "null (all) or at least 2 training-object trials (some are held out)")
         require(0.0 < self.subsample <= 1.0, "subsample", self.subsample, "a fraction in (0, 1]")
         require(0.0 < self.val_fraction < 1.0, "val_fraction", self.val_fraction, "a fraction in (0, 1)")
         require(self.predictions_per_trial > 0, "predictions_per_trial", self.predictions_per_trial,
                 "a positive integer")
         require(self.eval_batch_size > 0, "eval_batch_size", self.eval_batch_size, "a positive integer")
         require(self.log_every_n_steps > 0, "log_every_n_steps", self.log_every_n_steps, "a positive integer")
+        require(isinstance(self.class_balance, bool), "class_balance", self.class_balance, "true or false")
+        require(isinstance(self.patience, int) and self.patience >= 0, "patience", self.patience,
+                "a non-negative number of epochs (0: no early stopping)")
+        require(self.checkpoint_every > 0, "checkpoint_every", self.checkpoint_every, "a positive number of epochs")

@@ -71,6 +71,16 @@ def subsample_frames(samples: Samples, fraction: float) -> Samples:
     return samples.subset(np.sort(np.concatenate(keep)))
 
 
+def first_trials(samples: Samples, count: int | None) -> Samples:
+    """The samples of the first ``count`` trials by id (all when None); refuses a count beyond the set."""
+    if count is None:
+        return samples
+    trials = np.unique(samples.trial)
+    if count > trials.size:
+        raise InputError(f"train.trials={count}: the labelled training set has only {trials.size} trials")
+    return samples.subset(np.flatnonzero(np.isin(samples.trial, trials[:count])))
+
+
 def split_by_trial(samples: Samples, fraction: float, seed: int) -> tuple[Samples, Samples]:
     """(rest, held-out): about ``fraction`` of the trials, all frames of a trial on the same side."""
     trials = np.unique(samples.trial)

@@ -1,9 +1,11 @@
-"""Novel-object evaluation as 001's Table I, with accuracy per class and error against the base rate."""
+"""Novel-object evaluation as 001's Table I, with accuracy per class and error against the base rate, and
+the plain-words warning when a network has learned nothing (issue 12)."""
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
@@ -20,6 +22,8 @@ class Scores:
     accuracy_gamma1: float  # fraction correct among γ = 1 (NaN when there are none)
     accuracy_gamma0: float  # fraction correct among γ = 0 (NaN when there are none)
     base_rate: float  # p = fraction of γ = 1
+    majority_accuracy: float  # max(p, 1 − p): the accuracy of always predicting the more frequent γ
+    predicted_gamma1: float  # fraction of predictions that are γ = 1 (0 or 1: one class for everything)
     normalised_error: float  # (1 − accuracy) / min(p, 1 − p): 1 = no better than always guessing the majority
 
     @classmethod
@@ -41,8 +45,27 @@ class Scores:
             accuracy_gamma1=rate(y == 1),
             accuracy_gamma0=rate(y == 0),
             base_rate=p,
+            majority_accuracy=max(p, 1.0 - p),
+            predicted_gamma1=float((predicted == 1).mean()),
             normalised_error=error / floor if floor > 0 else float("nan"),
         )
+
+
+NO_BETTER = 0.9  # normalised error from which a network counts as no better than the base rate
+
+
+def learned_nothing(what: str, scores: Scores) -> str | None:
+    """A plain-words warning when ``scores`` show no learning: one class predicted for everything, or a
+    normalised error ≥ NO_BETTER; None otherwise. ``what`` names the data, e.g. "novel objects, per trial"."""
+    unit = "trial" if "trial" in what else "sample"
+    if scores.predicted_gamma1 in (0.0, 1.0):
+        return (f"{what}: the network predicts γ = {int(scores.predicted_gamma1)} for every {unit}, so it has "
+                f"learned nothing (accuracy {scores.accuracy:.3f}; the majority class alone scores "
+                f"{scores.majority_accuracy:.3f})")
+    if scores.normalised_error >= NO_BETTER:
+        return (f"{what}: accuracy {scores.accuracy:.3f} is no better than the majority class's "
+                f"{scores.majority_accuracy:.3f} (normalised error {scores.normalised_error:.2f} ≥ {NO_BETTER})")
+    return None
 
 
 @dataclass(frozen=True)
@@ -54,18 +77,21 @@ class ObjectRow:
     attempts_gamma1: int
     correct_gamma0: int
     attempts_gamma0: int
+    expected: str = ""  # the designer's expectation: "graspable" or why not ("too low", …); "" unknown
 
     @property
     def accuracy(self) -> float:
         return (self.correct_gamma1 + self.correct_gamma0) / (self.attempts_gamma1 + self.attempts_gamma0)
 
 
-def object_table(trials: TrialPredictions) -> list[ObjectRow]:
-    """Rows per target object (sorted by name) and a last ``Total`` row, as 001 Table I."""
+def object_table(trials: TrialPredictions, expected: Mapping[str, str] | None = None) -> list[ObjectRow]:
+    """Rows per target object (sorted by name) and a last ``Total`` row, as 001 Table I; ``expected``
+    gives each object's expected outcome where the backend states it (collect's objects.json)."""
 
     def row(name: str, mask: np.ndarray) -> ObjectRow:
         y, ok = trials.y[mask], trials.y[mask] == trials.predicted[mask]
-        return ObjectRow(name, int(ok[y == 1].sum()), int((y == 1).sum()), int(ok[y == 0].sum()), int((y == 0).sum()))
+        return ObjectRow(name, int(ok[y == 1].sum()), int((y == 1).sum()), int(ok[y == 0].sum()), int((y == 0).sum()),
+                         (expected or {}).get(name, ""))
 
     names = sorted({str(t) for t in trials.target})
     return [row(n, trials.target == n) for n in names] + [row("Total", np.ones(len(trials.y), dtype=bool))]
@@ -77,30 +103,36 @@ def _fraction(correct: int, attempts: int) -> str:
 
 def novel_objects_markdown(rows: list[ObjectRow], scores: Scores) -> str:
     """001 Table I as Markdown, then the overall, per-class and base-rate-normalised scores."""
-    lines = ["| Target | γ = 1 | γ = 0 | Accuracy |", "|---|---|---|---|"]
+    lines = ["| Target | Expected | γ = 1 | γ = 0 | Accuracy |", "|---|---|---|---|---|"]
     for r in rows:
         name = f"**{r.target}**" if r.target == "Total" else r.target
-        lines.append(f"| {name} | {_fraction(r.correct_gamma1, r.attempts_gamma1)} | "
+        lines.append(f"| {name} | {r.expected} | {_fraction(r.correct_gamma1, r.attempts_gamma1)} | "
                      f"{_fraction(r.correct_gamma0, r.attempts_gamma0)} | {100 * r.accuracy:.2f}% |")
     lines += [
         "",
         "Each fraction: trials predicted correctly / trials that ended in that terminal state γ "
-        "(decided from the sum of K frame predictions, 001 §III); – : no such trials.",
+        "(decided from the sum of K frame predictions, 001 §III); – : no such trials. Expected: what the "
+        "object set's designer expects, and why an object is not graspable (the label always comes from physics).",
         "",
         f"- trials: {scores.n}",
         f"- accuracy: {scores.accuracy:.4f}",
         f"- accuracy on γ = 1: {scores.accuracy_gamma1:.4f}; on γ = 0: {scores.accuracy_gamma0:.4f}",
-        f"- base rate p(γ = 1): {scores.base_rate:.4f}; error / min(p, 1 − p): {scores.normalised_error:.4f}",
+        f"- base rate p(γ = 1): {scores.base_rate:.4f}; always predicting the majority class: "
+        f"{scores.majority_accuracy:.4f}; error / min(p, 1 − p): {scores.normalised_error:.4f}",
     ]
+    warning = learned_nothing("novel objects, per trial", scores)
+    if warning:
+        lines += ["", f"**Warning:** {warning}."]
     return "\n".join(lines) + "\n"
 
 
-CSV_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0", "accuracy")
+CSV_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0", "accuracy",
+               "expected")
 
 
-def write_novel_objects(trials: TrialPredictions, out_dir: Path) -> Scores:
+def write_novel_objects(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None) -> Scores:
     """Write ``novel_objects.md`` and ``novel_objects.csv`` into ``out_dir``; return the trial-level scores."""
-    rows, scores = object_table(trials), Scores.of(trials.y, trials.predicted)
+    rows, scores = object_table(trials, expected), Scores.of(trials.y, trials.predicted)
     write_text(Path(out_dir) / "novel_objects.md", novel_objects_markdown(rows, scores))
     write_csv(Path(out_dir) / "novel_objects.csv", CSV_COLUMNS,
               [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])

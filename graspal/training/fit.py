@@ -4,14 +4,18 @@
 
 - ``checkpoint.json``: the run record (network class, resolved config, signature, train config, seed,
   data fingerprints), written before training so it stands beside every checkpoint;
-- ``best.ckpt`` (highest val_accuracy, earliest on ties) and ``last.ckpt``, each holding the same record;
-- ``metrics.csv`` (``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1), rewritten after
-  every epoch, and ``val_accuracy.png``;
+- ``best.ckpt``: the weights of the epoch with the highest held-out accuracy (earliest on ties), written
+  when an epoch improves on it (weights and record only); ``last.ckpt``: the whole training state, every
+  ``checkpoint_every`` epochs and after the last epoch; each holds the run record and the history;
+- ``metrics.csv`` (``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1; ``val_*``: the held-out
+  training-object trials, per sample), written with each ``last.ckpt``, and ``val_accuracy.png``;
 - ``logs/csv/`` and ``logs/tensorboard/``: Lightning's CSV and TensorBoard logs (step losses too).
 
-A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and config
-(``epochs`` may grow); the resumed run's weights equal the uninterrupted run's on the CPU, because
-shuffling and dropout draw from (seed, epoch). A directory holding another run is refused.
+Early stopping (``patience`` > 0) ends training after ``patience`` epochs without a better held-out
+accuracy. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
+config (``epochs`` may grow; a run that stopped early stays stopped); the resumed run's weights equal the
+uninterrupted run's on the CPU, because shuffling and dropout draw from (seed, epoch) and the epochs
+after ``last.ckpt`` are trained again. A directory holding another run is refused.
 """
 
 from __future__ import annotations
@@ -25,7 +29,6 @@ from pathlib import Path
 
 import lightning as L
 import numpy as np
-from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from torch import nn
 from tqdm import tqdm
@@ -34,15 +37,15 @@ from graspal.errors import InputError
 from graspal.pool import Pool
 from graspal.progress import progress, show
 from graspal.samples import Samples
-from graspal.training.checkpoint import differences, load_checkpoint, network_record
+from graspal.training.checkpoint import differences, load_checkpoint, load_weights, network_record
 from graspal.training.config import TrainConfig
 from graspal.training.data import loader, subsample_frames
 from graspal.training.files import write_csv, write_json
-from graspal.training.module import GraspModule
+from graspal.training.module import GraspModule, balance_weights
 from graspal.training.plot import plot_val_accuracy
 
 METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy")
-RESUMABLE = ("epochs", "eval_batch_size", "log_every_n_steps")  # may change on resume
+RESUMABLE = ("epochs", "eval_batch_size", "log_every_n_steps", "checkpoint_every")  # may change on resume
 # Lightning's advice that does not apply here (data in memory; a resumed run reuses its directory),
 # and its own deprecated use of torch's pytree LeafSpec.
 QUIET = (".*does not have many workers.*", ".*smaller than the logging interval.*",
@@ -58,28 +61,53 @@ class FitResult:
     last_checkpoint: Path
     history: list[dict]  # one row per epoch, as metrics.csv
     best_epoch: int  # epoch (from 1) of best_checkpoint
-    best_val_accuracy: float
+    best_heldout_accuracy: float  # its accuracy on the held-out training-object trials, per sample
+    epochs_trained: int  # epochs in history: ``epochs``, or fewer when early stopping ended the run
+    stopped_early: bool
     train_size: int  # training samples after subsampling
+    val_size: int  # held-out samples after subsampling
     seconds: float  # wall time of this call
 
     def summary(self) -> dict:
-        """JSON-ready digest for the stage's summary.json."""
+        """JSON-ready digest for the stage's summary.json (the held-out accuracy goes beside its base rate there)."""
         out = dataclasses.asdict(self)
-        out.pop("history")
+        out.pop("history"), out.pop("best_heldout_accuracy")
         return {k: str(v) if isinstance(v, Path) else v for k, v in out.items()}
 
 
-class MetricsFile(L.Callback):
-    """Rewrites ``metrics.csv`` from the module's history after every validation; shows epochs done."""
+def best_row(history: list[dict]) -> dict:
+    """The epoch of highest val_accuracy, the earliest of equal ones (as best.ckpt)."""
+    return max(history, key=lambda r: r["val_accuracy"])
 
-    def __init__(self, path: Path, bar: tqdm) -> None:
-        self.path, self.bar = path, bar
 
-    def on_validation_end(self, trainer: L.Trainer, module: GraspModule) -> None:
-        write_csv(self.path, METRICS_COLUMNS, module.history)
-        if module.history:
-            self.bar.update(len(module.history) - self.bar.n)
-            show(self.bar, val_acc=float(module.history[-1]["val_accuracy"]))
+def stops(history: list[dict], patience: int) -> bool:
+    """Early stopping: ``patience`` > 0 epochs have passed since the best one."""
+    return patience > 0 and bool(history) and history[-1]["epoch"] - best_row(history)["epoch"] >= patience
+
+
+class Epochs(L.Callback):
+    """At each epoch's end: best.ckpt on improvement, early stopping, last.ckpt and metrics.csv every
+    ``checkpoint_every`` epochs and at the last, the progress bar.
+
+    Runs in ``on_train_epoch_end`` (after validation), where Lightning's own checkpoints are taken, so a
+    run resumed from last.ckpt starts at the next epoch. Its state is the module's history alone.
+    """
+
+    def __init__(self, out_dir: Path, config: TrainConfig, bar: tqdm) -> None:
+        self.out_dir, self.config, self.bar = out_dir, config, bar
+
+    def on_train_epoch_end(self, trainer: L.Trainer, module: GraspModule) -> None:
+        history = module.history
+        row = history[-1]
+        if best_row(history) is row:
+            trainer.save_checkpoint(self.out_dir / "best.ckpt", weights_only=True)
+        trainer.should_stop = trainer.should_stop or stops(history, self.config.patience)
+        last = row["epoch"] == trainer.max_epochs or trainer.should_stop
+        if last or row["epoch"] % self.config.checkpoint_every == 0:
+            trainer.save_checkpoint(self.out_dir / "last.ckpt")
+            write_csv(self.out_dir / "metrics.csv", METRICS_COLUMNS, history)
+        self.bar.update(len(history) - self.bar.n)
+        show(self.bar, heldout_acc=float(row["val_accuracy"]))
 
 
 def fingerprint(samples: Samples) -> str:
@@ -102,8 +130,8 @@ def run_record(network: nn.Module, train: Samples, val: Samples, config: TrainCo
     }
 
 
-def _resume_from(last: Path, record: dict, epochs: int) -> Path | None:
-    """``last`` when it continues this very run; raise when it belongs to another."""
+def _resume_from(last: Path, record: dict, epochs: int) -> list[dict] | None:
+    """The history in ``last`` when it continues this very run (None: no checkpoint); raise when it is another's."""
     if not last.exists():
         return None
     stored = load_checkpoint(last)["graspal"]
@@ -118,33 +146,59 @@ def _resume_from(last: Path, record: dict, epochs: int) -> Path | None:
                          f"(use a fresh directory); differs in {'; '.join(diffs)}")
     if len(stored["history"]) > epochs:
         raise InputError(f"{last}: already trained {len(stored['history'])} epochs, more than epochs={epochs}")
-    return last
+    return list(stored["history"])
 
 
 def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, out_dir: Path, seed: int, *,
         accelerator: str = "auto", precision: str = "32-true") -> FitResult:
-    """Train ``network`` on ``train`` (subsampled per ``config.subsample``), validating on ``val`` each epoch.
+    """Train ``network`` on ``train``, validating on ``val`` each epoch (both subsampled per ``config.subsample``).
 
     ``accelerator`` and ``precision`` are the run's Fabric settings (a GPU when present under "auto").
     """
     start = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    # 001 §II-C subsamples the images before they are split, so the held-out trials keep the same share.
+    train, val = subsample_frames(train, config.subsample), subsample_frames(val, config.subsample)
     if len(val) == 0:
         raise InputError("fit: the validation set is empty")
-    train = subsample_frames(train, config.subsample)
     if len(train) == 0:
         raise InputError("fit: the training set is empty")
     record = run_record(network, train, val, config, seed)
-    resume = _resume_from(out_dir / "last.ckpt", record, config.epochs)
+    last = out_dir / "last.ckpt"
+    stored = _resume_from(last, record, config.epochs)
     write_json(out_dir / "checkpoint.json", record)
+    if stored is not None and (len(stored) == config.epochs or stops(stored, config.patience)):
+        history = stored  # finished before: nothing left to train
+        load_weights(network, last)
+    else:
+        history = _train(network, train, val, config, out_dir, seed, record, last if stored else None,
+                         accelerator, precision)
+    write_csv(out_dir / "metrics.csv", METRICS_COLUMNS, history)
+    name = record["network"]["signature"].get("architecture", record["network"]["target"])
+    plot_val_accuracy({name: history}, out_dir / "val_accuracy.png")
+    top = best_row(history)
+    return FitResult(
+        out_dir=out_dir,
+        best_checkpoint=out_dir / "best.ckpt",
+        last_checkpoint=last,
+        history=history,
+        best_epoch=int(top["epoch"]),
+        best_heldout_accuracy=float(top["val_accuracy"]),
+        epochs_trained=len(history),
+        stopped_early=len(history) < config.epochs,
+        train_size=len(train),
+        val_size=len(val),
+        seconds=time.perf_counter() - start,
+    )
 
-    module = GraspModule(network, config.optimizer, seed, record)
-    # save_last=True would rewrite last.ckpt only when best.ckpt changes: keep "last" a checkpoint of its own.
-    best = ModelCheckpoint(dirpath=out_dir, filename="best", monitor="val_accuracy", mode="max", save_top_k=1,
-                           auto_insert_metric_name=False, enable_version_counter=False)
-    last = ModelCheckpoint(dirpath=out_dir, filename="last", save_top_k=1, every_n_epochs=1,
-                           auto_insert_metric_name=False, enable_version_counter=False)
+
+def _train(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, out_dir: Path, seed: int,
+           record: dict, resume: Path | None, accelerator: str, precision: str) -> list[dict]:
+    """Lightning's fit from scratch or from ``resume``; the history of every epoch."""
+    train_pool = Pool.of(train)
+    weights = balance_weights(train_pool.y) if config.class_balance else None
+    module = GraspModule(network, config.optimizer, seed, record, weights)
     bar = progress(total=config.epochs, desc="train", unit="epoch")
     trainer = L.Trainer(
         max_epochs=config.epochs,
@@ -153,7 +207,8 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         devices=1,
         logger=[CSVLogger(out_dir, name="logs", version="csv"),
                 TensorBoardLogger(out_dir, name="logs", version="tensorboard", default_hp_metric=False)],
-        callbacks=[best, last, MetricsFile(out_dir / "metrics.csv", bar)],
+        callbacks=[Epochs(out_dir, config, bar)],
+        enable_checkpointing=False,  # Epochs writes best.ckpt and last.ckpt
         default_root_dir=out_dir,
         num_sanity_val_steps=0,
         log_every_n_steps=config.log_every_n_steps,
@@ -166,22 +221,8 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
             warnings.filterwarnings("ignore", message=message)
         trainer.fit(
             module,
-            train_dataloaders=loader(Pool.of(train), config.batch_size, seed),
+            train_dataloaders=loader(train_pool, config.batch_size, seed),
             val_dataloaders=loader(Pool.of(val), config.eval_batch_size),
             ckpt_path=resume,
         )
-    history = module.history
-    write_csv(out_dir / "metrics.csv", METRICS_COLUMNS, history)
-    name = record["network"]["signature"].get("architecture", record["network"]["target"])
-    plot_val_accuracy({name: history}, out_dir / "val_accuracy.png")
-    top = max(history, key=lambda r: r["val_accuracy"])  # max keeps the earliest of equal rows, as best.ckpt
-    return FitResult(
-        out_dir=out_dir,
-        best_checkpoint=out_dir / "best.ckpt",
-        last_checkpoint=out_dir / "last.ckpt",
-        history=history,
-        best_epoch=int(top["epoch"]),
-        best_val_accuracy=float(top["val_accuracy"]),
-        train_size=len(train),
-        seconds=time.perf_counter() - start,
-    )
+    return module.history

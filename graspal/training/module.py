@@ -12,8 +12,21 @@ from graspal.training.config import OptimizerConfig, build_optimizer
 from graspal.training.data import DROPOUT, derive_seed
 
 
+def balance_weights(y: torch.Tensor) -> torch.Tensor:
+    """Per-class weights N / (K N_j) of labels ``y`` (K classes present): each class weighs alike in the loss.
+
+    A class absent from ``y`` gets 1, so a one-class training set is left unweighted.
+    """
+    counts = torch.bincount(y.cpu(), minlength=2).double()
+    present = int((counts > 0).sum())
+    return torch.where(counts > 0, counts.sum() / (present * counts.clamp(min=1)), 1.0).float()
+
+
 class GraspModule(L.LightningModule):
     """Trains a grasp network with L = −(1/N) Σ_i Σ_j t_ij log p_ij (001 §II-D), RMSProp or Adam.
+
+    ``class_weights`` (2,), when given, weighs each sample's term by its class (``balance_weights``);
+    the validation loss stays unweighted.
 
     Randomness: dropout masks come from a generator reseeded from (seed, epoch) at every epoch,
     so a resumed run repeats the uninterrupted one. ``history`` holds one row per finished epoch
@@ -21,9 +34,11 @@ class GraspModule(L.LightningModule):
     with ``record`` (the run's network/config record, plain types only).
     """
 
-    def __init__(self, network: nn.Module, optimizer: OptimizerConfig, seed: int, record: dict) -> None:
+    def __init__(self, network: nn.Module, optimizer: OptimizerConfig, seed: int, record: dict,
+                 class_weights: torch.Tensor | None = None) -> None:
         super().__init__()
         self.network = network
+        self.register_buffer("class_weights", class_weights, persistent=False)
         self.optimizer_config = optimizer
         self.seed = seed
         self.record = record
@@ -41,7 +56,7 @@ class GraspModule(L.LightningModule):
 
     def training_step(self, batch, batch_idx: int) -> torch.Tensor:
         z, g, s, y = batch
-        loss = F.cross_entropy(self.network(z, g, s, self.generator), y)
+        loss = F.cross_entropy(self.network(z, g, s, self.generator), y, weight=self.class_weights)
         self._train += torch.tensor([loss.item() * len(y), len(y)], dtype=torch.float64)
         self.log("train_loss_step", loss, on_step=True, on_epoch=False, batch_size=len(y))
         return loss

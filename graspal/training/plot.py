@@ -1,4 +1,4 @@
-"""Validation accuracy against epochs, one line per network (001 Fig. 9)."""
+"""Held-out training-object accuracy (validation) against epochs, one line per network (001 Fig. 9)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def plot_val_accuracy(curves: Mapping[str, Sequence[Mapping[str, float]]], path:
     for name, rows in curves.items():
         ax.plot([r["epoch"] for r in rows], [r["val_accuracy"] for r in rows], label=name)
     ax.set_xlabel("epoch")
-    ax.set_ylabel("validation accuracy")
+    ax.set_ylabel("held-out training-object accuracy (per sample)")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()

@@ -1,21 +1,36 @@
 # @package _global_
-# 001's experiment (Wong, Takahashi, Grupen): 150 training trials and 75 novel-object trials, networks of
-# 1, 3 and 5 conv layers trained with RMSProp (α = 1e-5, ρ = 0.99) on a quarter of the frames (Fig. 9),
-# then the novel-object table (Table I, K = 5 summed predictions).
+# 001's experiment (Wong, Takahashi, Grupen): one fixed GRASP goal, 150 training trials and 75 novel-object
+# trials, networks of 1, 3 and 5 conv layers (Fig. 9), then the novel-object table (Table I, K = 5 summed
+# predictions per trial).
 #   1. the dataset:  graspal +backend=pybullet +experiment=wong2016 stages=[collect,label]
 #   2. the networks: graspal -m +experiment=wong2016 from_run=<the run of step 1>
 #   3. the report:   graspal report outputs/multirun/<date>/<time>
+# How many trials it takes: step 2 with train.trials=150,300,600,1200 on a larger collection
+# (docs/results/wong2016/commands.sh).
+# Training recipe: 001's RMSProp (α = 1e-5, 250 epochs on a quarter of the frames) learns no better here
+# and costs ten times as long; Adam (000 §IV-B) at 3e-4 on every frame, stopped after 5 epochs without a
+# better held-out training-object accuracy, converges in 10–20 epochs. 001's optimiser stays one override
+# away: train.optimizer.name=rmsprop train.optimizer.lr=1e-5 train.epochs=250 train.subsample=0.25.
 stages: [train]
+backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexive grasp); the scene alone decides γ
+  goals:
+    x_left: [0.34, 0.34]
+    y_left: [0.30, 0.30]
+    z_left: [0.15, 0.15]
+  scenes:                  # objects anywhere in front of the robot, so a graspable one is straddled about half the time
+    target_x: [0.15, 0.65]
+    target_y: [-0.10, 0.10]
 collect:
   trials: 225
   test_fraction: 0.334     # 75 of 225 trials on novel objects
+  workers: 0               # one per core
 label:
-  train_frames: 100        # 001 keeps every 10 Hz frame of a trial, then a quarter of them (subsample)
+  train_frames: 100        # 001 keeps every 10 Hz frame of a trial (a trial here records about 18)
   test_frames: 10
 train:
-  epochs: 250
-  subsample: 0.25
-  optimizer: {name: rmsprop, alpha: 0.99}
+  epochs: 30
+  patience: 5
+  optimizer: {name: adam, lr: 3.0e-4}
   predictions_per_trial: 5
 hydra:
   sweeper:

@@ -1,5 +1,5 @@
 # @package _global_
-# 001's comparison in miniature (the three networks, fewer trials and epochs, Adam for speed):
+# 001's comparison in miniature (the three networks, fewer trials and epochs):
 #   graspal +backend=pybullet +experiment=wong2016_quick stages=[collect,label]
 #   graspal -m +experiment=wong2016_quick from_run=<that run>
 defaults:
@@ -9,5 +9,4 @@ collect:
 label:
   train_frames: 40
 train:
-  epochs: 15
-  optimizer: {name: adam}
+  epochs: 10

@@ -30,7 +30,7 @@ robot:  # servo gains, home posture
   home: [0.12, 0.34, 0.32]  # left hand's rest, m (right mirrored)
 scenes:  # object sets and placement
   train_objects: [box, crate, jenga_tower, lego_brick, duck, teddy, mug, shape_sorter, blob_a, blob_b, ball, tray]  # targets, split "train"
-  test_objects: [brown_box, cardboard_box, trash_can, computer, bunny, small_ball, wire_roll, umbrella, jenga_flat, beach_ball, marker]  # novel targets, split "test"
+  test_objects: [brown_box, cardboard_box, trash_can, computer, bunny, small_ball, wire_roll, umbrella, jenga_flat, marker]  # novel targets, split "test"
   distractors: [block, bat, small_duck, lego, domino, pillar]  # distractor objects
   train_distractors: [0, 3]  # [min, max] distractors per train scene
   test_distractors: [0, 2]  # [min, max] distractors per test scene

@@ -21,6 +21,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.base import Observation
 from graspal.backends.pybullet.camera import DepthCamera
+from graspal.backends.pybullet.objects import CATALOG
 from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
 from graspal.control.base import Controller
@@ -146,7 +147,21 @@ class PybulletBackend:
         """
         rng = np.random.default_rng([seed, SCENE])
         placements = self.scenes.sample(rng, split)
-        head = float(rng.uniform(*self.config.head_tilt))
+        return self._settle(placements, float(rng.uniform(*self.config.head_tilt)), seed, split)
+
+    def replay_scene(self, seed: int, split: str, rng: np.random.Generator, position_sd: float,
+                     yaw_sd: float) -> Observation:
+        """The scene of ``seed`` again, each object moved by N(0, position_sd²) m in x, y and turned by
+        N(0, yaw_sd²) rad: the same scene as a real robot meets it twice (label repeatability)."""
+        require(position_sd >= 0 and yaw_sd >= 0, "jitter", (position_sd, yaw_sd), "non-negative deviations")
+        scene = np.random.default_rng([seed, SCENE])
+        placements = [Placement(pl.spec, pl.position + np.array([*rng.normal(0.0, position_sd, 2), 0.0]),
+                                pl.yaw + float(rng.normal(0.0, yaw_sd)), pl.role)
+                      for pl in self.scenes.sample(scene, split)]
+        return self._settle(placements, float(scene.uniform(*self.config.head_tilt)), seed, split)
+
+    def _settle(self, placements: list[Placement], head: float, seed: int, split: str) -> Observation:
+        """Build ``placements`` in a reset world, let them settle, snapshot; the observation."""
         client, robot, objects = self._world(placements)
         robot.rest(head)
         for _ in range(round(self.config.settle_s * self.config.control_hz)):
@@ -157,6 +172,11 @@ class PybulletBackend:
         self._scene_objects = objects.poses()
         robot.rng = np.random.default_rng([seed, OBSERVATION])
         return Observation(depth=robot.depth(), head_angle=robot.head_angle())
+
+    def object_notes(self) -> dict[str, str]:
+        """What the designer expects of each target object: "graspable" or why not (objects.CAUSES)."""
+        c = self.config.scenes
+        return {name: CATALOG[name].cause or "graspable" for name in [*c.train_objects, *c.test_objects]}
 
     def sample_goal(self, rng: np.random.Generator) -> Goal:
         return self.goals.sample(rng)

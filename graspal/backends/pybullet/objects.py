@@ -2,13 +2,15 @@
 
 Each object is a pybullet_data mesh scaled per axis to ``size`` (its extents in metres, in the
 mesh's own axes), turned upright by ``rpy``, with its own mass and friction. Whether the robot can
-squeeze it depends on its size (narrower than the hands' closest approach, lower than the lowest
-pad, wider than the open grip), its shape (round things roll and slip) and its mass; ``graspable``
-records what the designer expects, for reports and tests (the label always comes from physics).
+squeeze it depends on what a depth image shows: its height (lower than the paddles' lower edge),
+its width (narrower than the hands' closest approach), its shape (round things roll out).
+``graspable`` records what the designer expects and ``cause`` why an object is not graspable, for
+reports and tests; the label always comes from physics.
 
 Three disjoint sets: TRAINING (12 targets, mostly graspable), NOVEL (10 test targets, half of
-them not graspable: too low, too small, too light or rolling, 001 §III) and DISTRACTORS (blocks,
-bats and toys put out of reach, on top of others, or where they occlude, 001 §II-C).
+them not graspable for a cause a depth image shows, 001 §III) and DISTRACTORS (blocks, bats and
+toys put out of reach, on top of others, or where they occlude, 001 §II-C). No object's outcome
+hinges on mass or friction alone, which no depth image shows.
 """
 
 from __future__ import annotations
@@ -36,6 +38,12 @@ class ObjectSpec:
     friction: float = 0.8  # lateral friction coefficient
     rolling: float = 0.0  # rolling friction (balls roll when this is 0)
     color: tuple[float, float, float] = (0.7, 0.6, 0.5)
+    cause: str = ""  # why it is not graspable, in terms a depth image shows (one of CAUSES); "" if graspable
+
+    def __post_init__(self) -> None:
+        if self.graspable == bool(self.cause) or (self.cause and self.cause not in CAUSES):
+            raise ValueError(f"object {self.name}: cause={self.cause!r} with graspable={self.graspable}: "
+                             f"expected one of {sorted(CAUSES)} exactly when not graspable")
 
     def upright_extents(self) -> np.ndarray:
         """Extents (x, y, z) in the world once turned upright (rpy in quarter turns)."""
@@ -62,6 +70,11 @@ def mesh_bounds(mesh: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 CUBE, SPHERE = "cube.obj", "sphere_smooth.obj"
+CAUSES = {
+    "too low": "lower than the paddles' lower edge at a grasp's height: the hands pass over it",
+    "too narrow": "narrower than the hands' closest approach (COMPRESS's min_separation): the hands stop short",
+    "too small": "both too low and too narrow",
+}
 
 TRAINING = (
     ObjectSpec("box", CUBE, (0.24, 0.20, 0.36), 0.8, True, color=(0.6, 0.4, 0.2)),
@@ -69,13 +82,13 @@ TRAINING = (
     ObjectSpec("jenga_tower", "jenga/jenga.obj", (0.12, 0.12, 0.42), 0.5, True),
     ObjectSpec("lego_brick", "lego/lego.obj", (0.26, 0.20, 0.28), 0.6, True, rpy=UPRIGHT_Y, color=(0.8, 0.1, 0.1)),
     ObjectSpec("duck", "duck_vhacd.obj", (0.30, 0.30, 0.22), 0.6, True, rpy=UPRIGHT_Y, color=(0.9, 0.8, 0.1)),
-    ObjectSpec("teddy", "teddy2_VHACD_CHs.obj", (0.26, 0.34, 0.22), 0.5, False, rpy=UPRIGHT_Y),
+    ObjectSpec("teddy", "teddy2_VHACD_CHs.obj", (0.26, 0.34, 0.22), 0.5, True, rpy=UPRIGHT_Y),
     ObjectSpec("mug", "objects/mug.obj", (0.18, 0.26, 0.30), 0.6, True),
     ObjectSpec("shape_sorter", "toys/shape_sorter.obj", (0.26, 0.26, 0.32), 0.9, True),
     ObjectSpec("blob_a", "random_urdfs/004/004.obj", (0.24, 0.24, 0.38), 0.7, True),
     ObjectSpec("blob_b", "random_urdfs/008/008.obj", (0.22, 0.22, 0.28), 0.5, True),
     ObjectSpec("ball", SPHERE, (0.28, 0.28, 0.28), 0.4, True, color=(0.2, 0.5, 0.9)),
-    ObjectSpec("tray", "tray/tray_textured2.obj", (0.42, 0.42, 0.025), 0.6, False),
+    ObjectSpec("tray", "tray/tray_textured2.obj", (0.42, 0.42, 0.025), 0.6, False, cause="too low"),
 )
 
 NOVEL = (
@@ -84,21 +97,21 @@ NOVEL = (
     ObjectSpec("trash_can", "toys/cylinder.obj", (0.24, 0.24, 0.32), 0.8, True, color=(0.3, 0.3, 0.35)),
     ObjectSpec("computer", CUBE, (0.30, 0.10, 0.26), 1.5, True, color=(0.2, 0.2, 0.2)),
     ObjectSpec("bunny", "bunny.obj", (0.20, 0.22, 0.28), 0.7, True, rpy=UPRIGHT_Y),
-    ObjectSpec("small_ball", SPHERE, (0.05, 0.05, 0.05), 0.05, False, color=(0.9, 0.2, 0.2)),
-    ObjectSpec("wire_roll", "torus/torus_textured.obj", (0.22, 0.035, 0.22), 0.3, False, rpy=UPRIGHT_Y),
-    ObjectSpec("umbrella", CUBE, (0.60, 0.035, 0.035), 0.3, False, color=(0.1, 0.1, 0.5)),
-    ObjectSpec("jenga_flat", "jenga/jenga.obj", (0.15, 0.05, 0.03), 0.05, False),
-    ObjectSpec("beach_ball", SPHERE, (0.28, 0.28, 0.28), 0.03, True, color=(0.9, 0.5, 0.9)),
-    ObjectSpec("marker", CUBE, (0.03, 0.03, 0.14), 0.03, False, color=(0.1, 0.1, 0.1)),
+    ObjectSpec("small_ball", SPHERE, (0.05, 0.05, 0.05), 0.05, False, color=(0.9, 0.2, 0.2), cause="too small"),
+    ObjectSpec("wire_roll", "torus/torus_textured.obj", (0.22, 0.035, 0.22), 0.3, False, rpy=UPRIGHT_Y,
+               cause="too narrow"),
+    ObjectSpec("umbrella", CUBE, (0.60, 0.035, 0.035), 0.3, False, color=(0.1, 0.1, 0.5), cause="too low"),
+    ObjectSpec("jenga_flat", "jenga/jenga.obj", (0.15, 0.05, 0.03), 0.05, False, cause="too low"),
+    ObjectSpec("marker", CUBE, (0.03, 0.03, 0.14), 0.03, False, color=(0.1, 0.1, 0.1), cause="too narrow"),
 )
 
 DISTRACTORS = (
-    ObjectSpec("block", CUBE, (0.06, 0.06, 0.06), 0.1, False, color=(0.1, 0.7, 0.2)),
-    ObjectSpec("bat", CUBE, (0.40, 0.04, 0.04), 0.2, False, color=(0.6, 0.5, 0.3)),
-    ObjectSpec("small_duck", "duck_vhacd.obj", (0.10, 0.09, 0.07), 0.1, False, rpy=UPRIGHT_Y),
-    ObjectSpec("lego", "lego/lego.obj", (0.06, 0.045, 0.045), 0.05, False, rpy=UPRIGHT_Y),
-    ObjectSpec("domino", CUBE, (0.05, 0.025, 0.10), 0.05, False),
-    ObjectSpec("pillar", "jenga/jenga.obj", (0.07, 0.07, 0.36), 0.3, False),
+    ObjectSpec("block", CUBE, (0.06, 0.06, 0.06), 0.1, False, color=(0.1, 0.7, 0.2), cause="too small"),
+    ObjectSpec("bat", CUBE, (0.40, 0.04, 0.04), 0.2, False, color=(0.6, 0.5, 0.3), cause="too low"),
+    ObjectSpec("small_duck", "duck_vhacd.obj", (0.10, 0.09, 0.07), 0.1, False, rpy=UPRIGHT_Y, cause="too low"),
+    ObjectSpec("lego", "lego/lego.obj", (0.06, 0.045, 0.045), 0.05, False, rpy=UPRIGHT_Y, cause="too small"),
+    ObjectSpec("domino", CUBE, (0.05, 0.025, 0.10), 0.05, False, cause="too narrow"),
+    ObjectSpec("pillar", "jenga/jenga.obj", (0.07, 0.07, 0.36), 0.3, False, cause="too narrow"),
 )
 
 CATALOG = {spec.name: spec for spec in TRAINING + NOVEL + DISTRACTORS}

@@ -41,8 +41,8 @@ def test_collect_over_ros_agrees_with_pybullet(driver: DriverProcess, roscore: R
     assert over_ros.returncode == 0, over_ros.stderr
     in_sim = run("+backend=pybullet", *common, f"hydra.run.dir={tmp_path / 'sim'}", env={})
     assert in_sim.returncode == 0, in_sim.stderr
-    ros_trials = list(DatasetBackend(DatasetBackend.Config(path=str(tmp_path / "ros"))).trials())
-    sim_trials = list(DatasetBackend(DatasetBackend.Config(path=str(tmp_path / "sim"))).trials())
+    ros_trials, sim_trials = (sorted(DatasetBackend(DatasetBackend.Config(path=str(tmp_path / run))).trials(),
+                                     key=lambda t: t.trial_id) for run in ("ros", "sim"))  # sim: one shard per core
     assert [t.trial_id for t in ros_trials] == [0, 1, 2]
     for ours, sims in zip(ros_trials, sim_trials):
         assert (ours.seed, ours.split, ours.goal, ours.objects) == (sims.seed, sims.split, sims.goal, sims.objects)
