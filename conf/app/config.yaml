@@ -9,18 +9,21 @@ defaults:
 
 # The main job's sizes: a demo that finishes in a few minutes on a 2-core laptop. The papers' sizes
 # (512 trials, 250 epochs, |L| = 1000, …) come with +experiment=takahashi2018 or +experiment=wong2016.
-# Chosen so that its network transfers to the novel objects (normalised error well below 1) in under
-# 5 minutes on a quiet 2-core machine: 150 training and 50 novel-object trials, one worker per core, Adam
-# (000 §IV-B) at 3e-4, stopped early on the held-out training-object trials.
+# Chosen so that its network transfers to the novel objects and the whole job ends in about 5 minutes on
+# a quiet 2-core machine: 225 training and 75 novel-object trials, one worker per core; Adam (000 §IV-B)
+# at 3e-4, stopped early on the held-out training-object trials; 30 live queries over |U_s| = 100
+# candidate goals and |U_e| = 32 (000's 200 and 64 make Hybrid's look-ahead four times as costly).
 collect:
-  trials: 200
+  trials: 300
   workers: 0                # one per core, at most the backend's (the ROS bridge drives one robot)
 train:
   epochs: 15
   patience: 4
   optimizer: {name: adam, lr: 3.0e-4}
 query:
-  budget: 60                # |L|: the initial 10 and 50 queries
+  budget: 40                # |L|: the initial 10 and 30 queries
+  subset_size: 100
+  evaluation_size: 32
 
 hydra:
   job:

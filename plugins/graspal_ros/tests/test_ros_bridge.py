@@ -79,7 +79,9 @@ def test_depth_codec_through_real_messages() -> None:
 
 
 def test_free_running_robot_closes_the_loop_at_its_rate(roscore: Roscore) -> None:
-    with DriverProcess(roscore.env, []):
+    # Depth at the 10 Hz the trial records (every 4th 40 Hz period): a 160×120 TinyRenderer frame takes
+    # about 19 ms on a 2-core CI machine, too long to render in every 25 ms period besides the physics.
+    with DriverProcess(roscore.env, ["camera_every=4"]):
         backend = bridge_for()
         backend.start(0)
         try:
