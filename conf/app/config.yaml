@@ -11,7 +11,7 @@ defaults:
 # (512 trials, 250 epochs, |L| = 1000, …) come with +experiment=takahashi2018 or +experiment=wong2016.
 # Chosen so that its network transfers to the novel objects and the whole job ends in about 5 minutes on
 # a quiet 2-core machine: 225 training and 75 novel-object trials, one worker per core; Adam (000 §IV-B)
-# at 3e-4, stopped early on the held-out training-object trials; 30 live queries over |U_s| = 100
+# at 3e-4, stopped early on the held-out training-object trials; 25 live queries over |U_s| = 100
 # candidate goals and |U_e| = 32 (000's 200 and 64 make Hybrid's look-ahead four times as costly).
 collect:
   trials: 300
@@ -21,7 +21,7 @@ train:
   patience: 4
   optimizer: {name: adam, lr: 3.0e-4}
 query:
-  budget: 40                # |L|: the initial 10 and 30 queries
+  budget: 35                # |L|: the initial 10 and 25 queries
   subset_size: 100
   evaluation_size: 32
 
