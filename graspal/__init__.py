@@ -2,6 +2,21 @@
 
 Implements Wong, Takahashi & Grupen (Control Basis self-labelling, 1/3/5-conv predictors) and
 Takahashi et al. (intrinsic motivators for active learning, ALC under Q_A and Q_t).
+
+``from graspal import score, rank, choose``: the motivators on any PyTorch classifier (graspal.api).
 """
 
+from typing import Any
+
 __version__ = "0.1.0"
+__all__ = ["score", "rank", "choose"]
+
+
+def __getattr__(name: str) -> Any:
+    """graspal.api's functions, imported on first use: ``import graspal`` (which every Hydra app's
+    plugin scan does, through hydra_plugins) stays free of torch."""
+    if name in __all__:
+        from graspal import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'graspal' has no attribute {name!r}")
