@@ -26,8 +26,9 @@ from collections.abc import Callable
 import torch
 
 from graspal.motivators import fast, fast_lookahead, reference
-from graspal.motivators.base import Candidates, QueryContext, UpdateRule
+from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.networks.conv import ConvNet
+from graspal.pool import Candidates
 
 Scorer = Callable[[ConvNet, QueryContext], torch.Tensor]
 

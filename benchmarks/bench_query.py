@@ -34,13 +34,13 @@ sys.path.insert(0, str(Path(__file__).parent))
 from bench_networks import matmul_gflops  # noqa: E402  (the same matmul rate as the network benchmark)
 
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
-from graspal.motivators.common import train_step  # noqa: E402
 from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
 from graspal.pool import Pool  # noqa: E402
 from graspal.query.loop import choose  # noqa: E402
 from graspal.query.update import TorchUpdate  # noqa: E402
 from graspal.training.predict import accuracy, probabilities  # noqa: E402
+from graspal.training.step import train_step  # noqa: E402
 
 
 def pool_of(n: int, size: tuple[int, int], seed: int) -> Pool:

@@ -11,9 +11,9 @@ from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from graspal.errors import require
 from graspal.evaluation.significance import TESTS
 from graspal.query.config import QueryConfig
-from graspal.schema import require
 from graspal.training.config import TrainConfig
 
 STAGE_ORDER = ("collect", "label", "train", "query", "report")

@@ -25,9 +25,8 @@ from typing import Any, Callable, Collection, Iterable, Mapping
 
 import numpy as np
 
-from graspal.control.state import ControllerState, label
 from graspal.samples import Samples
-from graspal.trial import GOAL_SIZE, Trial
+from graspal.trial import ControllerState, GOAL_SIZE, Trial, label
 
 Outcome = Callable[[Trial], ControllerState]
 

@@ -18,8 +18,8 @@ from omegaconf import DictConfig
 
 from graspal import schema
 from graspal.config import FabricConfig
+from graspal.errors import ConfigError
 from graspal.rundir import RunDir, StageRecord, diff, fingerprint, sections_of
-from graspal.schema import ConfigError
 
 log = logging.getLogger(__name__)
 

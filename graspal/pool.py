@@ -1,13 +1,13 @@
-"""Samples x = (z, g, s) with labels γ as tensors on one device, indexed by row."""
+"""Samples x = (z, g, s) with labels γ as tensors on one device, indexed by row, and lazy views of them."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from graspal.motivators.base import Candidates
 from graspal.samples import Samples
 from graspal.trial import GOAL_SIZE
 
@@ -17,6 +17,32 @@ def _tensor(array: np.ndarray, dtype: np.dtype, name: str, shape: tuple[int | No
     if array.ndim != len(shape) or any(want is not None and got != want for got, want in zip(array.shape, shape)):
         raise ValueError(f"samples.{name}: expected shape {shape} (None: any), got {array.shape}")
     return torch.as_tensor(np.ascontiguousarray(array, dtype=dtype)).to(device)
+
+
+@dataclass
+class Candidates:
+    """A set of samples x = (z, g, s), indexed lazily into a pool so a large U is never copied."""
+
+    z: torch.Tensor  # (N, H, W) depth of the whole pool (or of one live scene, N = 1)
+    g: torch.Tensor  # (N, 7) goals
+    s: torch.Tensor  # (N, 1) head angles
+    index: torch.Tensor  # (n,) long: which pool rows are the candidates
+    z_index: torch.Tensor | None = None  # (n,) rows of z per candidate when z is shared (live: all 0)
+
+    def __len__(self) -> int:
+        return int(self.index.numel())
+
+    def batch(self, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(z, g, s) of candidates ``rows`` (positions in ``index``)."""
+        idx = self.index[rows]
+        zi = idx if self.z_index is None else self.z_index[rows]
+        return self.z[zi], self.g[idx], self.s[idx]
+
+    def batches(self, size: int) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]:
+        """(rows, z, g, s) of ``size`` candidates at a time, in order: the M_F = ⌈n / B⌉ forwards of 000 §III-B."""
+        for start in range(0, len(self), size):
+            rows = torch.arange(start, min(start + size, len(self)), device=self.index.device)
+            yield (rows, *self.batch(rows))
 
 
 @dataclass

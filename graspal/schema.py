@@ -16,13 +16,9 @@ from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from graspal.errors import InputError
+from graspal.errors import ConfigError, require
 
 T = TypeVar("T")
-
-
-class ConfigError(InputError):
-    """A config value is missing, of the wrong type, out of range or unknown."""
 
 
 def chosen(cfg: Any, group: str) -> bool:
@@ -30,12 +26,6 @@ def chosen(cfg: Any, group: str) -> bool:
     a preset gives for when the group is chosen (wong2016's fixed goal for any ``+backend=``)."""
     node = cfg.get(group)
     return node is not None and OmegaConf.select(node, "_target_", default=None) is not None
-
-
-def require(ok: bool, key: str, value: Any, expected: str) -> None:
-    """Raise :class:`ConfigError` naming ``key``, ``value`` and what was ``expected`` unless ``ok``."""
-    if not ok:
-        raise ConfigError(f"{key}={value!r}: expected {expected}")
 
 
 def _describe(err: OmegaConfBaseException, prefix: str) -> str:

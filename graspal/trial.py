@@ -1,4 +1,4 @@
-"""What one grasp trial is: its goal g, the scene, the recorded frames and the controller traces.
+"""What one grasp trial is: its goal g, the scene, the recorded frames, the controller traces and states.
 
 x = (z, g, s) of 000 §III-A: z a depth image, g the controller goals, s the head angle.
 A trial keeps the raw (φ, φ̇) traces of every controller so its label γ can be re-derived
@@ -7,11 +7,36 @@ with other ε's (000 eq. 1) without re-running the robot.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from graspal.control.state import ControllerState, label
+
+class ControllerState(str, enum.Enum):
+    """γ^t of a Control Basis controller (001 §II-A)."""
+
+    UNDEFINED = "undefined"  # φ has no valid reference or resources
+    TRANSIENT = "transient"  # |φ̇| > ε1
+    CONVERGED = "converged"  # |φ̇| ≤ ε1 and |φ| ≤ ε2
+    QUIESCENT = "quiescent"  # |φ̇| ≤ ε1 and |φ| > ε2
+
+    @property
+    def terminal(self) -> bool:
+        return self is not ControllerState.TRANSIENT
+
+
+def classify(phi: float, phidot: float, eps1: float, eps2: float) -> ControllerState:
+    """000 eq. (1): TRANSIENT while |φ̇| > ε1, else CONVERGED if |φ| ≤ ε2, else QUIESCENT."""
+    if abs(phidot) > eps1:
+        return ControllerState.TRANSIENT
+    return ControllerState.CONVERGED if abs(phi) <= eps2 else ControllerState.QUIESCENT
+
+
+def label(state: ControllerState) -> int | None:
+    """γ = 1 for CONVERGED, 0 for QUIESCENT, None (no label) otherwise (000 eq. 1)."""
+    return {ControllerState.CONVERGED: 1, ControllerState.QUIESCENT: 0}.get(state)
+
 
 GOAL_SIZE = 7  # g = (x_L, y_L, z_L, x_R, y_R, z_R, F_ref), 000 §IV-B
 

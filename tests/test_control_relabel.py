@@ -13,9 +13,8 @@ from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.control.relabel import relabel, relabel_trace
-from graspal.control.state import ControllerState
 from graspal.recording import ShardWriter, read_trials
-from graspal.trial import Trace
+from graspal.trial import ControllerState, Trace
 
 C, Q, T, U = (ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.TRANSIENT,
               ControllerState.UNDEFINED)

@@ -17,14 +17,16 @@ from test_motivators import TinyNetwork
 from torch import nn
 
 from graspal import schema
+from graspal.errors import ConfigError
 from graspal.motivators import fast, fast_lookahead, first_step, reference
-from graspal.motivators.base import Candidates, QueryContext, UpdateRule
-from graspal.motivators.common import optimizer, predict, train_step
+from graspal.motivators.base import QueryContext, UpdateRule
+from graspal.motivators.common import predict
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.conv import ConvNet
-from graspal.schema import ConfigError
+from graspal.pool import Candidates
+from graspal.training.step import optimizer, train_step
 
 # Scores are entropies in nats computed in float32; the fast scorers sum in other orders (one GEMM over
 # all N·|U_s| rows, the closed-form update) than the reference, so they agree to rounding, not bit for bit.
@@ -319,8 +321,8 @@ def test_fast_scorers_leave_the_network_and_global_rng_untouched(name: str, trai
 def test_configs_default_to_fast_and_keep_the_reference() -> None:
     for cls in (Random, MaxEntropy, MCDropout, InputNoise, ExpectedError, Hybrid):
         built = schema.build({"_target_": f"{cls.__module__}.{cls.__name__}"}, "motivator")
-        assert built.config.implementation == "fast" and set(cls.implementations) == {"fast", "reference"}
-        assert built.implementations["reference"].__module__ == "graspal.motivators.reference"
+        assert built.config.implementation == "fast" and set(cls.Config.implementations) == {"fast", "reference"}
+        assert built.config.implementations["reference"].__module__ == "graspal.motivators.reference"
     ee = schema.build({"_target_": "graspal.motivators.expected_error.Hybrid", "implementation": "reference",
                        "lookahead": "head"}, "motivator")
     network = TinyNetwork(seed=14)

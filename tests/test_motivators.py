@@ -16,12 +16,13 @@ import torch
 from torch import nn
 
 from graspal import schema
-from graspal.motivators.base import Candidates, QueryContext, UpdateRule
+from graspal.errors import ConfigError
+from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.common import entropy
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
-from graspal.schema import ConfigError
+from graspal.pool import Candidates
 
 INPUTS = 9  # u = [mean z, g (7), s]
 

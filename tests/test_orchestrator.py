@@ -9,8 +9,8 @@ from typing import Any
 import pytest
 
 from graspal.config import CollectConfig, LabelConfig
+from graspal.errors import ConfigError
 from graspal.orchestrator import BackendMissing, StageContext, run_pipeline
-from graspal.schema import ConfigError
 
 
 class Produce:

@@ -11,12 +11,11 @@ from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet import PybulletBackend
 from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import SceneSampler
-from graspal.control.goals import mirrored_goal
 from graspal.control.compress import Compress
+from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
-from graspal.control.state import ControllerState
-from graspal.schema import ConfigError
-from graspal.trial import Trial
+from graspal.errors import ConfigError
+from graspal.trial import ControllerState, Trial
 
 C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.UNDEFINED
 TARGET_X = 0.34  # the single-object scenes put their target here, at y = 0

@@ -20,6 +20,7 @@ from test_motivators import TinyNetwork
 from graspal import schema
 from graspal.backends.pybullet import PybulletBackend
 from graspal.control.programs import Grasp
+from graspal.errors import ConfigError
 from graspal.motivators.base import QueryContext
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
@@ -30,7 +31,6 @@ from graspal.query import COLUMNS, CurveRow, QueryConfig, read_curve, run_episod
 from graspal.query.sources import LiveSource
 from graspal.query.update import TorchUpdate
 from graspal.samples import Samples
-from graspal.schema import ConfigError
 
 SMALL = QueryConfig(budget=16, subset_size=8, evaluation_size=6, batch_size=4, lr=0.05, initial_steps=5, steps=2,
                     minibatch=8)

@@ -19,10 +19,9 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 from mcap_protobuf.decoder import DecoderFactory
 
-from graspal.control.state import ControllerState
 from graspal.recording import FORMAT_VERSION, ShardError, ShardWriter, read_header, read_trials, scan
 from graspal.recording.writer import WRITER
-from graspal.trial import Camera, Frame, Goal, SceneObject, Trace, Trial
+from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
 
 H, W = 120, 160
 CONFIG = "backend:\n  _target_: graspal.backends.pybullet.PybulletBackend\nseed: 7\n"

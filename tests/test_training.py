@@ -17,12 +17,13 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from graspal.errors import ConfigError
 from graspal.networks.conv import ConvNet
 from graspal.orchestrator import StageContext
 from graspal.pool import Pool
 from graspal.rundir import RunDir
 from graspal.samples import Samples
-from graspal.schema import ConfigError, to_schema
+from graspal.schema import to_schema
 from graspal.stages.label import TEST, TRAIN
 from graspal.stages.train import Train
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint

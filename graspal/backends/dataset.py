@@ -7,10 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
-from omegaconf import MISSING
-
+from graspal.errors import ConfigError, require
 from graspal.recording import read_header, read_trials
-from graspal.schema import ConfigError, require
 from graspal.trial import Trial
 
 
@@ -24,11 +22,10 @@ class DatasetBackend:
 
     @dataclass
     class Config:
-        path: str = MISSING  # a directory of *.mcap shards, or a run directory whose collect/ holds them
+        path: str  # a directory of *.mcap shards, or a run directory whose collect/ holds them (mandatory)
 
         def __post_init__(self) -> None:
-            ok = bool(self.path) and self.path != MISSING
-            require(ok, "backend.path", self.path, "a directory of MCAP shards")
+            require(bool(self.path), "backend.path", self.path, "a directory of MCAP shards")
 
     def __init__(self, config: Config) -> None:
         root = Path(config.path).expanduser().absolute()

@@ -6,8 +6,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from graspal.control.robot import Robot
-from graspal.control.state import ControllerState
-from graspal.trial import Goal
+from graspal.trial import ControllerState, Goal
 
 
 @dataclass(frozen=True)

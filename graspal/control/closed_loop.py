@@ -14,8 +14,7 @@ import numpy as np
 
 from graspal.control.base import Controller
 from graspal.control.robot import Robot
-from graspal.control.state import ControllerState
-from graspal.trial import Frame, Goal, Trace, Trial
+from graspal.trial import ControllerState, Frame, Goal, Trace, Trial
 
 
 class TrialRecorder:

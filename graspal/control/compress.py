@@ -10,7 +10,7 @@ import numpy as np
 from graspal.control.basis import descend
 from graspal.control.primitive import Primitive, PrimitiveConfig
 from graspal.control.robot import Robot
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Goal
 
 

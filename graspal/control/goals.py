@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Goal
 
 

@@ -13,9 +13,8 @@ from dataclasses import dataclass
 from graspal.control.base import ControlStep
 from graspal.control.basis import PotentialRate, Termination
 from graspal.control.robot import Robot
-from graspal.control.state import ControllerState
-from graspal.schema import require
-from graspal.trial import Goal
+from graspal.errors import require
+from graspal.trial import ControllerState, Goal
 
 SETTLE_S = 0.1  # default TRANSIENT time after a controller starts, s (also relabel's default)
 

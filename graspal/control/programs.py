@@ -9,8 +9,7 @@ from graspal.control.compress import Compress
 from graspal.control.primitive import Primitive
 from graspal.control.reach import Reach
 from graspal.control.robot import Robot
-from graspal.control.state import ControllerState
-from graspal.trial import Goal
+from graspal.trial import ControllerState, Goal
 
 
 class Sequence:

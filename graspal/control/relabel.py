@@ -13,8 +13,7 @@ from __future__ import annotations
 
 from graspal.control.basis import Termination
 from graspal.control.primitive import SETTLE_S
-from graspal.control.state import ControllerState
-from graspal.trial import Trace, Trial
+from graspal.trial import ControllerState, Trace, Trial
 
 
 def relabel_trace(trace: Trace, termination: Termination) -> ControllerState:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from graspal.errors import InputError
+from graspal.errors import InputError, require
 
 
 def _extents(name: str) -> tuple[float, float, float] | None:
@@ -60,8 +60,8 @@ def _run(args: argparse.Namespace) -> int:
     from graspal.stages.collect import sources
 
     for key in ("replays", "replay_trials"):
-        schema.require(getattr(args, key) >= 0, f"--{key.replace('_', '-')}", getattr(args, key), "≥ 0")
-    schema.require(args.position_sd >= 0 and args.yaw_sd >= 0, "--position-sd/--yaw-sd",
+        require(getattr(args, key) >= 0, f"--{key.replace('_', '-')}", getattr(args, key), "≥ 0")
+    require(args.position_sd >= 0 and args.yaw_sd >= 0, "--position-sd/--yaw-sd",
                    (args.position_sd, args.yaw_sd), "non-negative deviations")
     if not (args.run / "collect").is_dir():
         raise InputError(f"{args.run}: no collect/ directory: expected a run with a finished collect stage")

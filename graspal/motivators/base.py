@@ -8,26 +8,7 @@ from typing import Protocol
 import torch
 
 from graspal.networks.base import GraspNetwork
-
-
-@dataclass
-class Candidates:
-    """A set of samples x = (z, g, s), indexed lazily into a pool so a large U is never copied."""
-
-    z: torch.Tensor  # (N, H, W) depth of the whole pool (or of one live scene, N = 1)
-    g: torch.Tensor  # (N, 7) goals
-    s: torch.Tensor  # (N, 1) head angles
-    index: torch.Tensor  # (n,) long: which pool rows are the candidates
-    z_index: torch.Tensor | None = None  # (n,) rows of z per candidate when z is shared (live: all 0)
-
-    def __len__(self) -> int:
-        return int(self.index.numel())
-
-    def batch(self, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """(z, g, s) of candidates ``rows`` (positions in ``index``)."""
-        idx = self.index[rows]
-        zi = idx if self.z_index is None else self.z_index[rows]
-        return self.z[zi], self.g[idx], self.s[idx]
+from graspal.pool import Candidates
 
 
 @dataclass(frozen=True)

@@ -14,37 +14,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from graspal.motivators import fast_lookahead, reference
-from graspal.motivators.common import LOOKAHEADS, Implemented, require_implementation
-from graspal.schema import require
+from graspal.motivators.common import Implemented, LookaheadConfig
 
 
 class ExpectedError(Implemented):
     """EE, 000 eqs. (5)–(6): x* = argmax_{x∈U_s} (−max_γ P(γ|θ, x) · Ĥ_θ|(x,γ))."""
 
-    implementations = {"fast": fast_lookahead.expected_error, "reference": reference.expected_error}
     subset = True
 
     @dataclass
-    class Config:
-        implementation: str = "fast"  # scorer of eqs. (5)–(6): "fast" (all pairs batched) or "reference" (oracle)
-        lookahead: str = "full"  # layers eq. (6)'s step updates: "full" all (000); "head" those after the trunk (approximate)
-
-        def __post_init__(self) -> None:
-            require_implementation(ExpectedError.implementations, self.implementation)
-            require(self.lookahead in LOOKAHEADS, "lookahead", self.lookahead, f"one of {', '.join(LOOKAHEADS)}")
+    class Config(LookaheadConfig):
+        implementations = {"fast": fast_lookahead.expected_error, "reference": reference.expected_error}
 
 
 class Hybrid(Implemented):
     """H, 000 eq. (7): x* = argmax_{x∈U_s} (H_θ[Γ|x] − max_γ P(γ|θ, x) · Ĥ_θ|(x,γ))."""
 
-    implementations = {"fast": fast_lookahead.hybrid, "reference": reference.hybrid}
     subset = True
 
     @dataclass
-    class Config:
-        implementation: str = "fast"  # scorer of eq. (7): "fast" (all pairs batched) or "reference" (oracle)
-        lookahead: str = "full"  # layers eq. (6)'s step updates: "full" all (000); "head" those after the trunk (approximate)
-
-        def __post_init__(self) -> None:
-            require_implementation(Hybrid.implementations, self.implementation)
-            require(self.lookahead in LOOKAHEADS, "lookahead", self.lookahead, f"one of {', '.join(LOOKAHEADS)}")
+    class Config(LookaheadConfig):
+        implementations = {"fast": fast_lookahead.hybrid, "reference": reference.hybrid}

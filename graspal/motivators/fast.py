@@ -17,9 +17,10 @@ from collections.abc import Callable, Sequence
 import torch
 
 from graspal.motivators import reference
-from graspal.motivators.base import Candidates, QueryContext
-from graspal.motivators.common import entropy, kept_mode, require_dropout
-from graspal.networks.base import GraspNetwork, offers_head_split
+from graspal.motivators.base import QueryContext
+from graspal.motivators.common import entropy, require_dropout
+from graspal.networks.base import GraspNetwork, kept_mode, offers_head_split
+from graspal.pool import Candidates
 from graspal.trial import GOAL_SIZE
 
 Head = Callable[..., torch.Tensor]  # network.head (features, g, s) or network.readout (h,), with generator=
@@ -46,13 +47,8 @@ def batch_sizes(n: int, batch_size: int) -> list[int]:
 
 def features(network: GraspNetwork, candidates: Candidates, batch_size: int) -> torch.Tensor:
     """trunk(z) (n, F) of every candidate, B at a time, without grad, in the network's current mode."""
-    device = candidates.index.device
-    parts = []
     with torch.no_grad():
-        for start in range(0, len(candidates), batch_size):
-            z, _, _ = candidates.batch(torch.arange(start, min(start + batch_size, len(candidates)), device=device))
-            parts.append(network.trunk(z))
-    return torch.cat(parts)
+        return torch.cat([network.trunk(z) for _, z, _, _ in candidates.batches(batch_size)])
 
 
 def concatenates(head: Head, x: tuple[torch.Tensor, ...], generator: torch.Generator) -> bool:

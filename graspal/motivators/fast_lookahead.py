@@ -37,10 +37,10 @@ from torch.func import functional_call, vjp, vmap
 
 from graspal.motivators import reference
 from graspal.motivators.base import QueryContext
-from graspal.motivators.common import entropy, kept_mode
+from graspal.motivators.common import entropy
 from graspal.motivators.fast import features, goals, head_in_draw_order, rows
 from graspal.motivators.first_step import first_step, step, stepped_outputs
-from graspal.networks.base import GraspNetwork
+from graspal.networks.base import GraspNetwork, kept_mode
 
 # Work per batched call, in floats of its largest intermediate; measured best on conv3, 120×160, 2 threads.
 HEAD_FLOATS = 1 << 21  # pairs × max(out·|U_e|, 8·in) floats per closed-form chunk (conv3: 128 pairs, cache-sized)

@@ -22,7 +22,7 @@ import math
 import torch
 
 from graspal.motivators.base import UpdateRule
-from graspal.motivators.common import optimizer
+from graspal.training.step import optimizer
 
 RATIO = 0.01  # the series runs on rows where r = ε'/|d_j·x_k| ≤ RATIO for every column it covers
 TAIL = 1e-8  # its terms stop when r^(q+1) ≤ TAIL: each entry's φ is then exact to TAIL, below float32's 6e-8

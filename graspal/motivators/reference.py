@@ -22,8 +22,9 @@ import copy
 import torch
 
 from graspal.motivators.base import QueryContext
-from graspal.motivators.common import entropy, forward, kept_mode, optimizer, predict, require_dropout, train_step
-from graspal.networks.base import GraspNetwork
+from graspal.motivators.common import entropy, forward, predict, require_dropout
+from graspal.networks.base import GraspNetwork, kept_mode
+from graspal.training.step import optimizer, train_step
 from graspal.trial import GOAL_SIZE
 
 

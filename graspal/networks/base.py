@@ -9,6 +9,8 @@ MC dropout (000 eq. 3) and input noise (eq. 4) then repeat only what their draws
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Protocol
 
 import torch
@@ -65,3 +67,14 @@ class HeadSplit(Protocol):
 def offers_head_split(network: GraspNetwork) -> bool:
     """Whether ``network`` has the methods of :class:`HeadSplit`."""
     return all(callable(getattr(network, name, None)) for name in ("lift", "join", "readout"))
+
+
+@contextmanager
+def kept_mode(network: torch.nn.Module) -> Iterator[None]:
+    """Restore every submodule's train/eval flag on leaving the block."""
+    modes = [(module, module.training) for module in network.modules()]
+    try:
+        yield
+    finally:
+        for module, training in modes:
+            module.training = training

@@ -29,8 +29,8 @@ from torch import nn
 from torch.nn import functional as F
 from torch.nn.utils import skip_init
 
+from graspal.errors import require
 from graspal.networks.layers import conv_output, dropout, normalise_depth
-from graspal.schema import require
 from graspal.trial import GOAL_SIZE
 
 # 001 Fig. 9: (filters, kernel, stride) of the five conv layers; conv_n stacks the first n.

@@ -2,8 +2,8 @@
 
 from graspal.query.config import QueryConfig
 from graspal.query.curve import COLUMNS, CurveRow, read_curve, write_curve
+from graspal.query.initial import initial_labelled
 from graspal.query.loop import Accuracy, choose, episode_streams, run_episode
-from graspal.query.pool import initial_labelled
 from graspal.query.update import TorchUpdate, Update
 
 __all__ = [

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.motivators.common import OPTIMIZERS
-from graspal.schema import require
+from graspal.errors import require
+from graspal.training.step import OPTIMIZERS
 
 
 @dataclass

@@ -32,7 +32,7 @@ from graspal.networks.base import GraspNetwork
 from graspal.pool import Pool
 from graspal.query.config import QueryConfig
 from graspal.query.curve import CurveRow, write_curve
-from graspal.query.pool import initial_labelled
+from graspal.query.initial import initial_labelled
 from graspal.query.sources import PoolSource, Source
 from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update

@@ -18,12 +18,12 @@ import torch
 
 from graspal.backends.base import LiveBackend
 from graspal.control.base import Controller
-from graspal.motivators.base import Candidates
-from graspal.pool import Pool
+
+from graspal.errors import require
+from graspal.pool import Candidates, Pool
 from graspal.query.config import QueryConfig
 from graspal.recording import ShardWriter
 from graspal.samples import Samples
-from graspal.schema import require
 from graspal.trial import Goal, trial_seed
 
 

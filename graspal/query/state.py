@@ -14,8 +14,8 @@ from typing import Any
 
 import torch
 
+from graspal.errors import ConfigError
 from graspal.errors import InputError
-from graspal.schema import ConfigError
 
 STATE = "state.pt"
 VERSION = 2  # 2: curve rows carry robot_s

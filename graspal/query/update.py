@@ -14,9 +14,9 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from graspal.motivators.common import optimizer, train_step
 from graspal.networks.base import GraspNetwork
 from graspal.pool import Pool
+from graspal.training.step import optimizer, train_step
 
 
 class Update(Protocol):

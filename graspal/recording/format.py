@@ -26,8 +26,7 @@ from foxglove_schemas_protobuf.RawImage_pb2 import RawImage
 from google.protobuf.timestamp_pb2 import Timestamp
 from mcap_protobuf.schema import build_file_descriptor_set
 
-from graspal.control.state import ControllerState, label
-from graspal.trial import Camera, Frame, Goal, SceneObject, Trace, Trial
+from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 
 FORMAT_VERSION = 1  # bump on any change a version-1 reader would misread
 READABLE_VERSIONS = (1,)  # format versions this reader understands

@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from graspal import schema
 from graspal.backends.base import LiveBackend, RecordedBackend
 from graspal.config import CollectConfig
+from graspal.errors import ConfigError, require
 from graspal.orchestrator import StageContext
 from graspal.progress import progress
 from graspal.recording import ShardWriter, scan
@@ -92,14 +93,14 @@ class Collect:
             (ctx.out / SOURCES).write_text(json.dumps(files, indent=1))
             return {"shards": len(files), "recorded": True}
         if not isinstance(backend, LiveBackend):
-            raise schema.ConfigError(f"backend._target_={ctx.cfg.backend._target_!r}: neither a live nor a recorded backend")
+            raise ConfigError(f"backend._target_={ctx.cfg.backend._target_!r}: neither a live nor a recorded backend")
         notes = getattr(backend, "object_notes", None)  # optional: the designer's expectation per object
         if notes is not None:
             (ctx.out / OBJECTS).write_text(json.dumps(notes(), indent=1, sort_keys=True))
         return self._collect(ctx, ctx.settings, backend.max_workers)
 
     def _collect(self, ctx: StageContext, settings: CollectConfig, max_workers: int) -> dict[str, Any]:
-        schema.require(settings.workers <= max_workers, "collect.workers", settings.workers,
+        require(settings.workers <= max_workers, "collect.workers", settings.workers,
                        f"at most {max_workers} for backend {ctx.cfg.backend._target_}")
         k = settings.workers or min(os.cpu_count() or 1, max_workers, settings.trials)
         cfg = OmegaConf.to_container(ctx.cfg, resolve=True)
@@ -152,5 +153,5 @@ def sources(collect_dir: Path) -> list[Path]:
     """The shards a collect stage recorded or adopted."""
     path = collect_dir / SOURCES
     if not path.exists():
-        raise schema.ConfigError(f"{path}: missing; {collect_dir} is not a finished collect stage")
+        raise ConfigError(f"{path}: missing; {collect_dir} is not a finished collect stage")
     return [Path(p) for p in json.loads(path.read_text())]

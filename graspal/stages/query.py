@@ -12,13 +12,13 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from graspal import schema
+from graspal.errors import require
 from graspal.orchestrator import StageContext
 from graspal.progress import progress, show
 from graspal.query import CurveRow, QueryConfig, run_episode
 from graspal.query.sources import LiveSource
 from graspal.report.figures import episode_curve
 from graspal.samples import Samples
-from graspal.schema import require
 from graspal.stages.label import TEST, TRAIN
 from graspal.stages.train import SUMMARY as TRAIN_SUMMARY
 

@@ -5,6 +5,7 @@
 - ``fit``: fit (a fresh Lightning Trainer per call)
 - ``module``: the LightningModule (categorical cross-entropy)
 - ``checkpoint``: load_weights, network_from_checkpoint (``weights_only=True``, signature checked)
+- ``step``: one gradient step and the optimisers by name (the query's update, EE's look-ahead)
 - ``predict``: probabilities, accuracy, 001 §III's K-frame trial decision
 - ``evaluate``: 001 Table I per novel object, per-class accuracy, base-rate-normalised error
 """

@@ -9,13 +9,12 @@ signature differs (another architecture, input size or input scaling) fails nami
 from __future__ import annotations
 
 import dataclasses
+import importlib
 from pathlib import Path
 from typing import Any
 
 import torch
 from torch import nn
-
-from graspal.schema import plugin_class, to_schema
 
 FORMAT = 1  # version of the "graspal" record inside checkpoints
 PREFIX = "network."  # GraspModule holds the network as ``self.network``
@@ -78,13 +77,14 @@ def load_weights(network: nn.Module, path: Path) -> nn.Module:
 
 
 def network_from_checkpoint(path: Path) -> nn.Module:
-    """Rebuild the network a checkpoint records (class and config) and load its weights."""
+    """Rebuild the network a checkpoint records (class and config, its ``Config`` of plain fields) and load
+    its weights."""
     checkpoint = load_checkpoint(path)
     record = checkpoint["graspal"]["network"]
     if record["config"] is None:
         raise ValueError(f"{path}: network {record['target']} recorded no config; build it and use load_weights")
-    node = {"_target_": record["target"], **record["config"]}
-    cls = plugin_class(node, "network")
-    network = cls(to_schema(cls.Config, node, "network"))
+    module, _, name = record["target"].rpartition(".")
+    cls = getattr(importlib.import_module(module), name)
+    network = cls(cls.Config(**record["config"]))
     network.load_state_dict(_weights(checkpoint))
     return network

@@ -7,7 +7,7 @@ from typing import Optional
 
 import torch
 
-from graspal.schema import require
+from graspal.errors import require
 
 # The learning rate each paper trains with: RMSProp α = 1e-5 (001 §II-D), Adam α = 1e-4 (000 §IV-B).
 PAPER_LR = {"rmsprop": 1e-5, "adam": 1e-4}

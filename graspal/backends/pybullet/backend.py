@@ -27,7 +27,7 @@ from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSample
 from graspal.control.base import Controller
 from graspal.control.closed_loop import run_closed_loop
 from graspal.control.goals import GoalSampler
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Goal, SceneObject, Trial
 
 SCENE, OBSERVATION, TRIAL = 0, 1, 2  # random streams of one seed

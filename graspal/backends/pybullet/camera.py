@@ -17,7 +17,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Camera
 
 # OpenCV optical axes (x right, y down, z forward) in the camera link's axes (x forward, y left, z up)

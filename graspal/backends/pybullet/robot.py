@@ -27,7 +27,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.control.basis import descend
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Camera
 
 URDF = Path(__file__).parent / "assets" / "ubot.urdf"

@@ -17,7 +17,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.pybullet.objects import CATALOG, DATA, DISTRACTORS, NOVEL, TRAINING, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.robot import COLLIDE
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import SceneObject
 
 DISTRACTOR_KINDS = ("out_of_reach", "on_top", "occluding")

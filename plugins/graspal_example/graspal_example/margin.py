@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import torch
 
+from graspal.errors import require
 from graspal.motivators.base import QueryContext
 from graspal.networks.base import GraspNetwork
-from graspal.schema import require
 
 
 class LeastMargin:

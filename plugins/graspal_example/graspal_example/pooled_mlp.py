@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from graspal.schema import require
+from graspal.errors import require
 
 
 class PooledMLP(nn.Module):

@@ -21,7 +21,7 @@ from graspal.backends.base import Observation
 from graspal.control.base import Controller
 from graspal.control.closed_loop import run_closed_loop
 from graspal.control.goals import GoalSampler
-from graspal.schema import require
+from graspal.errors import require
 from graspal.trial import Goal, SceneObject, Trial
 from graspal_ros.config import RobotConfig
 from graspal_ros.errors import RosBridgeError

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from graspal.schema import require
+from graspal.errors import require
 
 JOINT_STATE = "sensor_msgs/JointState"
 IMAGE = "sensor_msgs/Image"

@@ -38,7 +38,7 @@ from omegaconf import OmegaConf
 from graspal import schema
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.robot import ARM_JOINTS, HANDS, HEAD_JOINT, URDF
-from graspal.errors import InputError
+from graspal.errors import InputError, require
 from graspal_ros import codec, ros
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH, Topics
 from graspal_ros.scene import REWIND, SCENE, Fault, Reply, Request
@@ -61,10 +61,10 @@ class RosDriver:
         sim: PybulletBackend.Config = field(default_factory=PybulletBackend.Config)  # the simulated robot and scenes, as +backend=pybullet
 
         def __post_init__(self) -> None:
-            schema.require(self.camera_every >= 1, "camera_every", self.camera_every, "a positive number of periods")
-            schema.require(set(self.topics.wrench) == set(HANDS), "topics.wrench", sorted(self.topics.wrench),
+            require(self.camera_every >= 1, "camera_every", self.camera_every, "a positive number of periods")
+            require(set(self.topics.wrench) == set(HANDS), "topics.wrench", sorted(self.topics.wrench),
                            f"one topic per hand of the simulated robot {list(HANDS)}")
-            schema.require(not self.lockstep or 10**9 % self.sim.control_hz == 0, "sim.control_hz",
+            require(not self.lockstep or 10**9 % self.sim.control_hz == 0, "sim.control_hz",
                            self.sim.control_hz, "a rate whose period is a whole number of ns (lockstep's clock)")
 
     def __init__(self, config: Config) -> None:

@@ -18,8 +18,8 @@ from graspal_ros.launch import DriverProcess, Roscore, ros_missing
 from graspal.backends.pybullet import PybulletBackend
 from graspal.backends.pybullet.robot import URDF
 from graspal.control.programs import Grasp
-from graspal.control.state import ControllerState
 from graspal.schema import build
+from graspal.trial import ControllerState
 
 MISSING = ros_missing()
 pytestmark = [pytest.mark.ros, pytest.mark.skipif(bool(MISSING), reason=f"needs ROS 1: {MISSING}"),

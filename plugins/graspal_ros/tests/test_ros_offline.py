@@ -14,7 +14,8 @@ from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.pybullet.camera import LINK_R_OPTICAL
 from graspal.backends.pybullet.robot import URDF
-from graspal.schema import ConfigError, build, check, options_yaml
+from graspal.errors import ConfigError
+from graspal.schema import build, check, options_yaml
 
 ARM = {"l_hand": ["l_shoulder_roll", "l_shoulder_pitch", "l_elbow"], "r_hand": ["r_shoulder_roll", "r_shoulder_pitch", "r_elbow"]}
 

@@ -1,0 +1,51 @@
+"""One gradient step on labelled samples: the query's update after each query and EE's look-ahead (000 §IV-D).
+
+Both build their optimiser here, by the names both papers use ("adam" of 000 §IV-B, "rmsprop" of
+001 §II-D), as the train stage builds it (:func:`graspal.training.config.build_optimizer`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+
+from graspal.errors import require
+from graspal.networks.base import GraspNetwork, kept_mode
+from graspal.training.config import PAPER_LR, OptimizerConfig, build_optimizer
+
+OPTIMIZERS = tuple(PAPER_LR)  # the optimisers both papers name: "rmsprop" (001), "adam" (000)
+
+
+def optimizer(name: str, lr: float, parameters: Any) -> torch.optim.Optimizer:
+    """The optimiser ``name`` ("adam" of 000 §IV-B, "rmsprop" of 001) at rate ``lr``, as training builds it."""
+    require(name in OPTIMIZERS, "optimizer", name, f"one of {', '.join(OPTIMIZERS)}")
+    return build_optimizer(parameters, OptimizerConfig(name=name, lr=lr))
+
+
+def train_step(
+    network: GraspNetwork,
+    opt: torch.optim.Optimizer,
+    x: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
+    y: torch.Tensor,
+    generator: torch.Generator,
+    *,
+    head_only: bool = False,
+) -> None:
+    """One gradient step on the cross-entropy of P_θ(γ|x) against labels y, in training mode, mode restored.
+
+    ``head_only``: the trunk's features are detached, so the trunk's weights get no gradient and the
+    optimiser leaves them as they are (EE's look-ahead "head").
+    """
+    z, g, s = x
+    with kept_mode(network), torch.enable_grad():
+        network.train()
+        if head_only:
+            logits = network.head(network.trunk(z).detach(), g, s, generator=generator)
+        else:
+            logits = network(z, g, s, generator=generator)
+        loss = F.cross_entropy(logits, y)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
