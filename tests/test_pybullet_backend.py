@@ -179,7 +179,7 @@ def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, grasp)
             t = trial(b, grasp, seed, "test", z=WONG2016_Z)
             assert t.label == 0, (spec.name, t.reason)
             height, width = spec.upright_extents()[2], min(spec.size[:2])
-            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (assets/ubot.urdf)
+            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (graspal/assets/ubot.urdf)
             if spec.cause in ("too low", "too small"):
                 assert height < paddle_low
             if spec.cause in ("too narrow", "too small"):

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol, runtime_checkable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from graspal.control.base import Controller
-from graspal.trial import Goal, Trial
+from graspal.control.closed_loop import run_closed_loop
+from graspal.control.robot import Robot
+from graspal.trial import Goal, SceneObject, Trial
 
 
 @dataclass
@@ -18,6 +20,27 @@ class Observation:
 
     depth: np.ndarray  # (H, W) float32, metres, NaN where missing
     head_angle: float
+
+
+@dataclass
+class Scene:
+    """The scene a live backend's ``new_scene`` set up: what each trial from it records of it."""
+
+    seed: int
+    split: str
+    objects: list[SceneObject]  # the objects and their poses at the start, as the robot reports them
+    broken: str = ""  # why the scene is unusable (an object thrown out while settling), or ""
+
+    def run(self, robot: Robot, controller: Controller, goal: Goal, trial_id: int, frame_hz: float,
+            fault: Callable[[], str]) -> Trial:
+        """Run ``controller`` toward ``goal`` on ``robot``, already back at this scene's start; the recorded
+        trial (UNDEFINED, nothing run, when the scene is broken). ``fault`` is run_closed_loop's."""
+        trial = Trial(trial_id=trial_id, seed=self.seed, split=self.split, goal=goal, camera=robot.camera(),
+                      objects=list(self.objects), joint_names=list(robot.joint_names), frames=[], traces={})
+        if self.broken:
+            trial.reason = self.broken
+            return trial
+        return run_closed_loop(robot, controller, goal, trial, 1.0 / frame_hz, fault)
 
 
 @runtime_checkable

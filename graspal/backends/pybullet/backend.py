@@ -19,13 +19,12 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from graspal.backends.base import Observation
+from graspal.backends.base import Observation, Scene
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.backends.pybullet.objects import CATALOG
 from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
 from graspal.control.base import Controller
-from graspal.control.closed_loop import run_closed_loop
 from graspal.control.goals import GoalSampler
 from graspal.errors import require
 from graspal.trial import Goal, SceneObject, Trial
@@ -79,10 +78,7 @@ class PybulletBackend:
         self.objects: SceneObjects | None = None
         self._home: np.ndarray | None = None
         self._snapshot: int | None = None
-        self._seed = 0
-        self._split = "train"
-        self._scene_objects: list[SceneObject] = []
-        self._broken = ""
+        self._scene: Scene | None = None
         self._physics_done = 0.0
 
     @property
@@ -166,10 +162,8 @@ class PybulletBackend:
         robot.rest(head)
         for _ in range(round(self.config.settle_s * self.config.control_hz)):
             robot.step()
-        self._broken = objects.lost(self.bounds)
+        self._scene = Scene(seed, split, objects.poses(), broken=objects.lost(self.bounds))
         self._snapshot = client.saveState()
-        self._seed, self._split = seed, split
-        self._scene_objects = objects.poses()
         robot.rng = np.random.default_rng([seed, OBSERVATION])
         return Observation(depth=robot.depth(), head_angle=robot.head_angle())
 
@@ -185,12 +179,12 @@ class PybulletBackend:
     @property
     def scene_objects(self) -> list[SceneObject]:
         """The current scene's objects and their poses after settling."""
-        return list(self._scene_objects)
+        return list(self._scene.objects) if self._scene is not None else []
 
     @property
     def broken(self) -> str:
         """Why the current scene is unusable (an object thrown out while settling), or ""."""
-        return self._broken
+        return self._scene.broken if self._scene is not None else ""
 
     def lost(self) -> str:
         """Why the world broke during a trial (a sim blow-up, an object thrown out), or ""."""
@@ -200,23 +194,19 @@ class PybulletBackend:
     def rewind(self) -> PybulletRobot:
         """Back to the current scene's snapshot, ready for a trial; the robot."""
         client, robot = self.client, self.robot
-        if client is None or robot is None or self.objects is None or self._snapshot is None:
+        if client is None or robot is None or self.objects is None or self._snapshot is None or self._scene is None:
             raise RuntimeError("PybulletBackend: call start(worker) and new_scene(seed, split) first")
         self._forget_contacts()
         client.restoreState(self._snapshot)
         robot.restart()
-        robot.rng = np.random.default_rng([self._seed, TRIAL])
+        robot.rng = np.random.default_rng([self._scene.seed, TRIAL])
         return robot
 
     def execute(self, goal: Goal, controller: Controller, trial_id: int) -> Trial:
         """Run ``controller`` toward ``goal`` from the current scene's snapshot; the recorded trial."""
         robot = self.rewind()
-        trial = Trial(trial_id=trial_id, seed=self._seed, split=self._split, goal=goal, camera=robot.camera(),
-                      objects=list(self._scene_objects), joint_names=list(robot.joint_names), frames=[], traces={})
-        if self._broken:
-            trial.reason = self._broken
-            return trial
-        return run_closed_loop(robot, controller, goal, trial, 1.0 / self.config.frame_hz, self.lost)
+        assert self._scene is not None  # rewind() refuses to run without a scene
+        return self._scene.run(robot, controller, goal, trial_id, self.config.frame_hz, self.lost)
 
 
 def _robot_lost(robot: PybulletRobot) -> str:

@@ -1,12 +1,7 @@
 """The uBot-6-like robot in pybullet: graspal.control.robot.Robot over one BulletClient.
 
-The robot (``assets/ubot.urdf``): a fixed torso, two arms of three joints (shoulder roll,
-shoulder pitch, elbow) ending in paddle hands, and a tilting head carrying the depth camera.
-A slaved two-joint wrist keeps each paddle level and facing the other hand (its joints cancel
-the arm's rotations), and the paddle's centre lies on both wrist axes, so the hand's position
-depends only on the three arm joints and their 3×3 Jacobian is the one the controllers invert.
-
-Robot frame = world frame: origin on the ground plane under the torso, x forward, y left, z up.
+The robot is :mod:`graspal.robot_model`'s URDF; its wrist joints cancel the arm's rotations. Robot
+frame = world frame: origin on the ground plane under the torso, x forward, y left, z up.
 
 The arm joints are torque-driven by a PD servo (gravity compensated) computed every physics
 step, so a hand blocked short of its set-point presses with a force proportional to the
@@ -19,7 +14,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -28,16 +22,10 @@ from pybullet_utils.bullet_client import BulletClient
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.control.basis import descend
 from graspal.errors import require
+from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT, URDF, WRIST_JOINTS
 from graspal.trial import Camera
 
-URDF = Path(__file__).parent / "assets" / "ubot.urdf"
-HANDS = ("left", "right")
-ARM_JOINTS = {h: (f"{h[0]}_shoulder_roll", f"{h[0]}_shoulder_pitch", f"{h[0]}_elbow") for h in HANDS}
-WRIST_JOINTS = {h: (f"{h[0]}_wrist_pitch", f"{h[0]}_wrist_roll") for h in HANDS}
-HAND_LINK = {h: f"{h[0]}_hand" for h in HANDS}
-HEAD_JOINT = "head_tilt"
 COLLIDE = 1  # collision filter group and mask of everything in the world that collides
-CAMERA_LINK = "camera"
 
 
 class PybulletRobot:

@@ -17,12 +17,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from graspal.backends.base import Observation
+from graspal.backends.base import Observation, Scene
 from graspal.control.base import Controller
-from graspal.control.closed_loop import run_closed_loop
 from graspal.control.goals import GoalSampler
 from graspal.errors import require
-from graspal.trial import Goal, SceneObject, Trial
+from graspal.trial import Goal, Trial
 from graspal_ros.config import RobotConfig
 from graspal_ros.errors import RosBridgeError
 from graspal_ros.scene import REWIND, SCENE
@@ -56,10 +55,7 @@ class RosBackend:
         self.config = config
         self.goals = GoalSampler(config.goals)
         self.robot: RosRobot | None = None
-        self._seed, self._split = 0, "train"
-        self._objects: list[SceneObject] = []
-        self._broken = ""
-        self._scene = False
+        self._scene: Scene | None = None
 
     # -- lifecycle -------------------------------------------------------------------------
     def start(self, worker: int) -> None:
@@ -78,7 +74,7 @@ class RosBackend:
         if self.robot is not None:
             self.robot.close()
         self.robot = None
-        self._scene = False
+        self._scene = None
 
     def _robot(self) -> RosRobot:
         if self.robot is None:
@@ -90,8 +86,7 @@ class RosBackend:
         """Ask the robot to set up the scene of ``seed`` and ``split``; what it sees once it is there."""
         robot = self._robot()
         reply = robot.request(SCENE, seed, split)
-        self._seed, self._split, self._objects, self._broken = seed, split, reply.objects, reply.broken
-        self._scene = True
+        self._scene = Scene(seed, split, reply.objects, broken=reply.broken)
         return Observation(depth=robot.depth(), head_angle=robot.head_angle())
 
     def sample_goal(self, rng: np.random.Generator) -> Goal:
@@ -100,18 +95,11 @@ class RosBackend:
     # -- trials ----------------------------------------------------------------------------
     def execute(self, goal: Goal, controller: Controller, trial_id: int) -> Trial:
         """Rewind the robot to the scene's start and run ``controller`` toward ``goal`` over ROS."""
-        if not self._scene:
+        scene, robot = self._scene, self._robot()
+        if scene is None:
             raise RuntimeError("RosBackend.execute: call start(worker) and new_scene(seed, split) first")
         try:
-            return self._run(self._robot(), goal, controller, trial_id)
+            robot.request(REWIND)
+            return scene.run(robot, controller, goal, trial_id, self.config.frame_hz, lambda: robot.fault)
         except RosBridgeError as err:
-            raise RosBridgeError(f"trial {trial_id} (seed {self._seed}) discarded: {err}") from None
-
-    def _run(self, robot: RosRobot, goal: Goal, controller: Controller, trial_id: int) -> Trial:
-        robot.request(REWIND)
-        trial = Trial(trial_id=trial_id, seed=self._seed, split=self._split, goal=goal, camera=robot.camera(),
-                      objects=list(self._objects), joint_names=robot.joint_names, frames=[], traces={})
-        if self._broken:
-            trial.reason = self._broken
-            return trial
-        return run_closed_loop(robot, controller, goal, trial, 1.0 / self.config.frame_hz, lambda: robot.fault)
+            raise RosBridgeError(f"trial {trial_id} (seed {scene.seed}) discarded: {err}") from None

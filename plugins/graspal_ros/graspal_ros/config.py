@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from graspal.errors import require
+from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT
 
 JOINT_STATE = "sensor_msgs/JointState"
 IMAGE = "sensor_msgs/Image"
@@ -28,7 +29,7 @@ class Topics:
     joint_command: str = "/joint_command"  # sensor_msgs/JointState: position references by joint name, bridge → robot
     depth: str = "/camera/depth/image"  # sensor_msgs/Image, 32FC1 in m (NaN missing) or 16UC1 in mm (0 missing)
     camera_info: str = "/camera/depth/camera_info"  # sensor_msgs/CameraInfo of the depth image (K, size)
-    wrench: dict[str, str] = field(default_factory=lambda: {"left": "/left_hand/wrench", "right": "/right_hand/wrench"})  # geometry_msgs/WrenchStamped per hand: its contact force
+    wrench: dict[str, str] = field(default_factory=lambda: {h: f"/{h}_hand/wrench" for h in HANDS})  # geometry_msgs/WrenchStamped per hand: its contact force
     scene_request: str = "/graspal/scene/request"  # std_msgs/String, JSON: set up a scene / rewind it, bridge → robot
     scene_reply: str = "/graspal/scene/reply"  # std_msgs/String, JSON: the scene is ready (or why not), robot → bridge
     fault: str = "/graspal/fault"  # std_msgs/String, JSON: why the robot stopped mid-trial, robot → bridge
@@ -65,10 +66,11 @@ class RobotConfig:
     topics: Topics = field(default_factory=Topics)  # where the robot's state, camera and commands go
     robot_description: str = "/robot_description"  # ROS parameter holding the robot's URDF (its driver sets it)
     urdf: str = ""  # a URDF file to read instead of the parameter ("" = the parameter)
-    arms: dict[str, list[str]] = field(default_factory=lambda: {h: [f"{h[0]}_shoulder_roll", f"{h[0]}_shoulder_pitch", f"{h[0]}_elbow"] for h in ("left", "right")})  # each hand's arm joints, the controllers' τ
-    hand_links: dict[str, str] = field(default_factory=lambda: {"left": "l_hand", "right": "r_hand"})  # URDF link whose origin is the hand's endpoint σ
-    head_joint: str = "head_tilt"  # the head's tilt joint: s of 000 §IV-B
-    camera_link: str = "camera"  # URDF link of the depth camera
+    # Joints and links default to graspal.robot_model's (the robot graspal-ros-driver serves).
+    arms: dict[str, list[str]] = field(default_factory=lambda: {h: list(ARM_JOINTS[h]) for h in HANDS})  # each hand's arm joints, the controllers' τ
+    hand_links: dict[str, str] = field(default_factory=lambda: dict(HAND_LINK))  # URDF link whose origin is the hand's endpoint σ
+    head_joint: str = HEAD_JOINT  # the head's tilt joint: s of 000 §IV-B
+    camera_link: str = CAMERA_LINK  # URDF link of the depth camera
     optical_axes: bool = False  # camera_link has optical axes (z forward, x right; a *_optical_frame), not body axes (x forward, z up)
     exact_sync: bool = True  # a state = joint states and every hand's wrench of one stamp (one tick); False: each topic's newest
     state_timeout_s: float = 1.0  # no new state for this long means the robot is gone (an error, not a hang), s

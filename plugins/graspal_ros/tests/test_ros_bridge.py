@@ -16,8 +16,8 @@ from graspal_ros.errors import RosBridgeError
 from graspal_ros.launch import DriverProcess, Roscore, ros_missing
 
 from graspal.backends.pybullet import PybulletBackend
-from graspal.backends.pybullet.robot import URDF
 from graspal.control.programs import Grasp
+from graspal.robot_model import URDF
 from graspal.schema import build
 from graspal.trial import ControllerState
 

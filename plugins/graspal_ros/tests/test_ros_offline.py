@@ -1,7 +1,11 @@
-"""The bridge's URDF kinematics against pybullet's on the robot's own URDF, and its config (no ROS needed)."""
+"""The bridge's URDF kinematics against pybullet's on the robot's own URDF, its config, the driver's command line
+(no ROS needed)."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,11 +17,11 @@ from omegaconf import OmegaConf
 from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.pybullet.camera import LINK_R_OPTICAL
-from graspal.backends.pybullet.robot import URDF
 from graspal.errors import ConfigError
+from graspal.robot_model import ARM_JOINTS, HAND_LINK, HANDS, URDF
 from graspal.schema import build, check, options_yaml
 
-ARM = {"l_hand": ["l_shoulder_roll", "l_shoulder_pitch", "l_elbow"], "r_hand": ["r_shoulder_roll", "r_shoulder_pitch", "r_elbow"]}
+ARM = {HAND_LINK[h]: list(ARM_JOINTS[h]) for h in HANDS}
 
 
 def test_poses_and_jacobians_match_pybullet() -> None:
@@ -83,3 +87,25 @@ def test_yaml_lists_every_option_with_its_default() -> None:
     listed = OmegaConf.load(path)
     assert listed == OmegaConf.create(options_yaml(RosBackend)), "regenerate with graspal.schema.options_yaml(RosBackend)"
     check(listed, "backend")
+
+
+def test_driver_command_line_needs_no_ros(tmp_path: Path) -> None:
+    """``graspal-ros-driver --help`` and a bad option answer where rospy cannot be imported; a run says why in one line."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["GRASPAL_ROS_PYTHONPATH"] = str(tmp_path / "no-ros")  # where graspal_ros.ros looks for Debian's rospy
+    no_ros = subprocess.run([sys.executable, "-c", "import graspal_ros.ros"], env=env, capture_output=True, text=True)
+    assert no_ros.returncode != 0 and "rospy: not importable" in no_ros.stderr  # this environment has no ROS
+    driver = Path(sys.executable).with_name("graspal-ros-driver")  # the console script, as a user runs it
+
+    def run(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([str(driver), *args], env=env, capture_output=True, text=True, timeout=120)
+
+    helped = run("--help")
+    assert helped.returncode == 0 and "Traceback" not in helped.stderr, helped.stderr
+    assert "usage: graspal-ros-driver" in helped.stdout and "lockstep" in helped.stdout and "sim" in helped.stdout
+    bad = run("camera_every=0")
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.stderr.strip().splitlines()[-1] == "graspal-ros-driver: driver.camera_every=0: expected a positive number of periods"
+    started = run("lockstep=true")
+    assert started.returncode == 2 and "Traceback" not in started.stderr
+    assert started.stderr.strip().splitlines()[-1].startswith("graspal-ros-driver: rospy: not importable")

@@ -1,0 +1,24 @@
+"""The uBot-6-like robot of both papers' experiments as graspal models it: its URDF and its names.
+
+``assets/ubot.urdf``: a fixed torso, two arms of three joints (shoulder roll, shoulder pitch,
+elbow) ending in paddle hands, and a tilting head carrying the depth camera. A slaved two-joint
+wrist keeps each paddle level and facing the other hand, and the paddle's centre lies on both wrist
+axes, so the hand's position depends only on the three arm joints (their 3×3 Jacobian is the one the
+controllers invert). The robot frame is the URDF's root: origin on the ground plane under the
+torso, x forward, y left, z up.
+
+The pybullet backend simulates this robot; the ROS driver (graspal-ros) serves the same robot over
+ROS, and the ROS bridge's defaults name its joints and links.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+URDF = Path(__file__).parent / "assets" / "ubot.urdf"
+HANDS = ("left", "right")
+ARM_JOINTS = {h: (f"{h[0]}_shoulder_roll", f"{h[0]}_shoulder_pitch", f"{h[0]}_elbow") for h in HANDS}  # τ per hand
+WRIST_JOINTS = {h: (f"{h[0]}_wrist_pitch", f"{h[0]}_wrist_roll") for h in HANDS}  # slaved: keep the paddle level
+HAND_LINK = {h: f"{h[0]}_hand" for h in HANDS}  # the paddle; its origin is the hand's endpoint σ
+HEAD_JOINT = "head_tilt"  # s of 000 §IV-B
+CAMERA_LINK = "camera"  # the depth camera, body axes (x forward, z up)
