@@ -11,12 +11,11 @@ from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet import PybulletBackend
 from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import SceneSampler
-from graspal.control.goals import mirrored_goal
 from graspal.control.compress import Compress
+from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
-from graspal.control.state import ControllerState
-from graspal.schema import ConfigError
-from graspal.trial import Trial
+from graspal.errors import ConfigError
+from graspal.trial import ControllerState, Trial
 
 C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.UNDEFINED
 TARGET_X = 0.34  # the single-object scenes put their target here, at y = 0
@@ -180,7 +179,7 @@ def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, grasp)
             t = trial(b, grasp, seed, "test", z=WONG2016_Z)
             assert t.label == 0, (spec.name, t.reason)
             height, width = spec.upright_extents()[2], min(spec.size[:2])
-            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (assets/ubot.urdf)
+            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (graspal/assets/ubot.urdf)
             if spec.cause in ("too low", "too small"):
                 assert height < paddle_low
             if spec.cause in ("too narrow", "too small"):
