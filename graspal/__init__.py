@@ -6,9 +6,10 @@ Takahashi et al. (intrinsic motivators for active learning, ALC under Q_A and Q_
 ``from graspal import score, rank, choose``: the motivators on any PyTorch classifier (graspal.api).
 """
 
+from importlib.metadata import version
 from typing import Any
 
-__version__ = "0.1.0"
+__version__ = version("graspal")  # pyproject.toml's, the one place it is written
 __all__ = ["score", "rank", "choose"]
 
 

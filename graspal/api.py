@@ -21,14 +21,16 @@ import torch
 from omegaconf import OmegaConf
 from torch import nn
 
-from graspal.motivators.base import Candidates, Motivator, QueryContext, UpdateRule
-from graspal.motivators.common import kept_mode
+from graspal.errors import ConfigError, require
+from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.motivators.entropy import InputNoise, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
+from graspal.networks.base import kept_mode
 from graspal.plugins import config_providers
+from graspal.pool import Candidates
 from graspal.query.config import QueryConfig
 from graspal.query.loop import choose as argmax
-from graspal.schema import ConfigError, build, require
+from graspal.schema import build
 
 GROUP = "motivator"  # the config group whose names ``motivator=`` takes ("me", "medo", …, a plugin's own)
 DROPOUT = (nn.Dropout, nn.Dropout1d, nn.Dropout2d, nn.Dropout3d, nn.AlphaDropout, nn.FeatureAlphaDropout)

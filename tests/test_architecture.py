@@ -20,7 +20,7 @@ PACKAGE = REPO / "graspal"
 FLOORS: dict[str, tuple[str, ...]] = {
     # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
     # the pool and its candidates, the errors of bad input, progress bars.
-    "ground": ("graspal", "graspal.errors", "graspal.trial", "graspal.samples", "graspal.pool", "graspal.progress"),
+    "ground": ("graspal.errors", "graspal.trial", "graspal.samples", "graspal.pool", "graspal.progress"),
     # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
     # trials), grasp networks, MCAP recording, labelling trials into samples.
     "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",
@@ -32,10 +32,11 @@ FLOORS: dict[str, tuple[str, ...]] = {
     # Loops over the above: the query episode (000 §IV-D), the label diagnostics.
     "loops": ("graspal.query.*", "graspal.diagnostics.*"),
     # The run: config schemas and Hydra, the run directory, stages and their orchestration, the report,
-    # the command lines. Only this floor may import hydra or omegaconf.
+    # the command lines, the Python API and the package face that exports it. Only this floor may import
+    # hydra or omegaconf.
     "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.rundir", "graspal.orchestrator",
             "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
-            "graspal.diagnostics.cli"),
+            "graspal.diagnostics.cli", "graspal.api", "graspal"),
 }
 ORDER = list(FLOORS)
 CONFIG_FLOOR = "run"

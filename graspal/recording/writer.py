@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
+from importlib.metadata import version
 from pathlib import Path
 from types import TracebackType
 from typing import Mapping
 
 from mcap.writer import CompressionType, Writer
 
-import graspal
 from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     FORMAT_VERSION,
@@ -23,7 +23,7 @@ from graspal.recording.format import (
 from graspal.recording.reader import ShardReader
 from graspal.trial import Trial
 
-WRITER = f"graspal {graspal.__version__}"
+WRITER = f"graspal {version('graspal')}"  # the installed distribution's version
 
 
 class ShardWriter:
