@@ -25,9 +25,11 @@ def keys(schema_type: type, prefix: str = "") -> set[str]:
 
 
 def node_keys(node: dict, prefix: str = "") -> set[str]:
+    """Dotted keys of ``node``'s options; a mapping of plugin nodes (ALBL's arms: each has a _target_) is one."""
     out: set[str] = set()
     for k, v in node.items():
-        out |= node_keys(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k}
+        nested = isinstance(v, dict) and not any(isinstance(x, dict) and "_target_" in x for x in v.values())
+        out |= node_keys(v, f"{prefix}{k}.") if nested else {prefix + k}
     return out
 
 
@@ -39,7 +41,7 @@ def test_every_group_has_its_options() -> None:
         "backend": {"dataset", "pybullet"},
         "controller": {"reach", "compress", "grasp"},
         "network": {"conv1", "conv3", "conv5"},
-        "motivator": {"random", "me", "medo", "mein", "ee", "hybrid"},
+        "motivator": {"random", "me", "medo", "mein", "ee", "hybrid", "albl"},
     }
 
 

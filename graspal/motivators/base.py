@@ -48,10 +48,17 @@ class QueryContext:
     update: UpdateRule
     batch_size: int  # B of 000 §III-B
     generator: torch.Generator  # the only randomness a motivator may use (dropout masks, noise, ties)
+    labelled: Candidates | None = None  # L in the order it grew (the initial L, then each answered x*)
+    labels: torch.Tensor | None = None  # (|L|,) its labels γ: the only labels a motivator may see
 
 
 class Motivator(Protocol):
-    """Scores candidates by informativeness; the query stage takes x* = argmax (ties: lowest row)."""
+    """Scores candidates by informativeness; the query stage takes x* = argmax (ties: lowest row).
+
+    Optional: ``check(network)`` refuses an unusable network before any work; a motivator that learns
+    across queries (ALBL) has ``state_dict()``/``load_state_dict(state)``, saved with every finished
+    query, and ``notes()``, the str columns curve.csv records of its last query (ALBL: its arm).
+    """
 
     subset: bool  # True: candidates are U_s (eqs. 2–7); False: all of U (Random, eq. 8)
 

@@ -9,11 +9,12 @@ the novel-object test accuracy — until |L| = ``budget``.
 
 Times of each query (curve.csv): ``selection_s`` is the motivator's scoring and argmax alone (000's
 CT); ``robot_s`` the source's drawing of U_s, U_e and its answer (live: scene, rendering, trial);
-``update_s`` the network's update.
+``update_s`` the network's update. A motivator with ``notes()`` adds its notes on each query (ALBL: its arm).
 
 Randomness: ``numpy.random.SeedSequence(seed)`` spawns three streams: a numpy Generator for L,
 U_s and U_e; a torch Generator for the motivator (QueryContext.generator); a torch Generator for
-the update (minibatches, dropout masks). All three are saved with every finished query.
+the update (minibatches, dropout masks). All three are saved with every finished query, and so is the
+state of a motivator that keeps one (``state_dict``: ALBL's bandit).
 """
 
 from __future__ import annotations
@@ -137,6 +138,7 @@ def run_episode(
             "rng": {"selection": selection.bit_generator.state, "motivator": generator.get_state(),
                     "update": update_generator.get_state()},
             "curve": [row.as_dict() for row in curve],
+            "motivator": motivator.state_dict() if hasattr(motivator, "state_dict") else {},
         })
         write_curve(directory / CURVE, curve)
         if on_row is not None:
@@ -158,6 +160,8 @@ def run_episode(
         selection.bit_generator.state = state["rng"]["selection"]
         generator.set_state(state["rng"]["motivator"])
         update_generator.set_state(state["rng"]["update"])
+        if hasattr(motivator, "load_state_dict"):
+            motivator.load_state_dict(state["motivator"])
         curve = [CurveRow(**row) for row in state["curve"]]
         write_curve(directory / CURVE, curve)
 
@@ -170,9 +174,11 @@ def run_episode(
                                        len(curve))
         u_e = selection.choice(u, size=config.evaluation_size, replace=False)
         drawn = _clock(device)
-        context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator)
+        context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator,
+                               pool.candidates(np.asarray(labelled)), pool.y[labelled])
         choice = choose(motivator.scores(network, context), len(candidates), name)
         chosen = _clock(device)
+        notes = motivator.notes() if hasattr(motivator, "notes") else {}
         index = source.answer(pool, candidates, choice, len(curve))  # x*'s pool row, its label revealed
         selection_s, robot_s = chosen - drawn, (drawn - start) + (_clock(device) - chosen)
         if index is None:  # a live trial that ended without a label: the query is spent, L unchanged
@@ -180,7 +186,7 @@ def run_episode(
                 raise RuntimeError(f"{len(curve)} queries for |L| = {len(labelled)}: most trials end without a"
                                    " label (UNDEFINED); check the backend's goals and scenes")
             curve.append(CurveRow(len(curve), len(labelled), curve[-1].accuracy, selection_s, robot_s, 0.0, None,
-                                  None))
+                                  None, notes))
             save(labelled, curve)
             continue
         unlabelled = np.append(unlabelled, np.zeros(len(pool) - len(unlabelled), dtype=bool))
@@ -191,6 +197,6 @@ def run_episode(
         update(network, pool, np.asarray(labelled), config.steps, update_generator)
         update_s = _clock(device) - start
         curve.append(CurveRow(len(curve), len(labelled), score(network, test_pool), selection_s, robot_s, update_s,
-                              index, label))
+                              index, label, notes))
         save(labelled, curve)
     return curve

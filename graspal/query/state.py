@@ -2,7 +2,8 @@
 
 One file ``state.pt`` (torch.save of plain tensors, numbers, strings, lists and dicts, so it
 loads with ``weights_only=True``): the settings it was made with, the network's and the update's
-state dicts, L in the order it grew (U is the rest of the pool), every RNG state, and the curve.
+state dicts, L in the order it grew (U is the rest of the pool), every RNG state, the curve, and the
+motivator's own state (empty for motivators that keep none).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from graspal.errors import InputError
 from graspal.schema import ConfigError
 
 STATE = "state.pt"
-VERSION = 2  # 2: curve rows carry robot_s
+VERSION = 3  # 2: curve rows carry robot_s; 3: and notes, beside the motivator's own state
 
 
 def save_state(directory: Path, state: dict[str, Any]) -> None:

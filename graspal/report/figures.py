@@ -1,4 +1,4 @@
-"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves) and 001 Fig. 9 (validation accuracy).
+"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves), 001 Fig. 9 (validation accuracy), ALBL's arms.
 
 Figures are drawn on a bare Agg ``Figure`` (no pyplot, so no global backend or figure state) under
 matplotlib's default style, and saved without the ``Software`` tag: the same data give the same bytes.
@@ -74,5 +74,21 @@ def episode_curve(accuracy: np.ndarray, title: str) -> bytes:
         ax.set_ylabel("test accuracy (novel objects)")
         ax.set_title(title)
         ax.grid(True, linewidth=0.4, alpha=0.5)
+        fig.tight_layout()
+        return _png(fig)
+
+
+def arm_shares(shares: Mapping[str, np.ndarray], title: str) -> bytes:
+    """ALBL's share of episodes whose query q was chosen by each arm, stacked over q, mean filter over 5 steps."""
+    with style.context("default"):
+        fig = Figure(figsize=(7.0, 3.6))
+        ax = fig.subplots()
+        q = np.arange(1, len(next(iter(shares.values()))) + 1)
+        ax.stackplot(q, *(mean_filter(s, FILTER_STEPS) for s in shares.values()), labels=list(shares))
+        ax.set_xlabel("query")
+        ax.set_ylabel("share of episodes")
+        ax.set_ylim(0.0, 1.0)
+        ax.set_title(f"{title}: arm of each query, mean filter over {FILTER_STEPS} steps")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize="small")
         fig.tight_layout()
         return _png(fig)

@@ -24,6 +24,7 @@ NOVEL = "train/novel_objects.csv"
 TRAIN_SUMMARY = "train/summary.json"
 TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")  # its blocks
 CURVE_COLUMNS = COLUMNS  # as the query stage writes them (graspal.query.curve)
+ARM = "arm"  # curve.csv's note of ALBL (graspal.motivators.albl): the arm that chose each query's x*
 NOVEL_COLUMNS = CSV_COLUMNS  # as the train stage writes them (graspal.training.evaluate)
 TOTAL = "Total"  # the train stage's last row; the report adds its own totals
 
@@ -51,6 +52,7 @@ class QueryRun:
     job: Job
     curve: LearningCurve
     asymptote: float | None  # query/summary.json "asymptote": accuracy with the whole training set
+    arms: tuple[str, ...] | None = None  # the arm of each query 1..Q (curve.csv's arm column), if it has one
 
 
 @dataclass(frozen=True)
@@ -215,6 +217,18 @@ def read_curve(path: Path) -> LearningCurve:
         raise RunError(f"{path}: {err}") from None
 
 
+def read_arms(path: Path) -> tuple[str, ...] | None:
+    """The ``arm`` column of ``query/curve.csv`` for queries 1..Q; None for a curve without one."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or ARM not in rows[0]:
+        return None
+    arms = tuple(row[ARM] for row in rows[1:])
+    if not all(arms):
+        raise RunError(f"{path}: column {ARM} is empty for query {arms.index('') + 1}; expected an arm per query")
+    return arms
+
+
 def read_asymptote(path: Path) -> float | None:
     """Optional ``asymptote`` of ``query/summary.json`` (000 §V: accuracy with the whole training set)."""
     if not path.is_file():
@@ -282,7 +296,7 @@ def _load_train(job: Job) -> TrainRun:
 def _load_query(job: Job) -> QueryRun:
     if job.motivator is None:
         raise RunError(f"{job.path / '.hydra'}: no motivator (hydra.runtime.choices.motivator or motivator._target_)")
-    return QueryRun(job, read_curve(job.path / CURVE), read_asymptote(job.path / SUMMARY))
+    return QueryRun(job, read_curve(job.path / CURVE), read_asymptote(job.path / SUMMARY), read_arms(job.path / CURVE))
 
 
 def load_sweep(run_dirs: Sequence[Path]) -> Sweep:

@@ -183,6 +183,32 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
     rep.add(Heading("Table I: significant differences"), shown,
             Paragraph(f"Test: {test}. " + reachable_p([t for pairs in tests.values() for t in pairs.values()])))
     rep.csv("table1.csv", numbers)
+    _arms_section(rep, episodes)
+
+
+def _arms_section(rep: _Report, episodes: Episodes) -> None:
+    """Each ALBL option's share of queries per arm (curve.csv's arm column), mean ± sd over its episodes."""
+    chosen = {n: [np.array(r.arms) for r in rs] for n, rs in episodes.items() if all(r.arms is not None for r in rs)}
+    if not chosen:
+        return
+    shown, numbers = [], Csv(("motivator", "arm", "episodes", "share", "share_sd"))
+    figures_of = []
+    for n, runs in chosen.items():
+        arms = sorted({str(a) for arms in runs for a in arms})
+        for a in arms:
+            share = np.array([np.mean(arms_of == a) for arms_of in runs])
+            sd = float(share.std(ddof=1)) if len(share) > 1 else 0.0
+            shown.append((label(n), a, f"{share.mean():.3f} ± {sd:.3f}"))
+            numbers.rows.append((n, a, len(runs), float(share.mean()), sd))
+        by_query = {a: np.mean([arms_of == a for arms_of in runs], axis=0) for a in arms}
+        figures_of.append((f"arms_{re.sub(r'[^A-Za-z0-9]+', '_', n).strip('_')}.png", figures.arm_shares(by_query, label(n)),
+                           f"{label(n)}: share of its {len(runs)} episodes whose query q each arm chose."))
+    rep.add(Heading("Arms chosen (ALBL)"), Table(("motivator", "arm", "share of queries"), tuple(shown),
+                                                 "Share of each episode's queries chosen by each arm, mean ± sd "
+                                                 "(ddof = 1) over episodes."))
+    for file, png, caption in figures_of:
+        rep.image(file, png, caption)
+    rep.csv("arms.csv", numbers)
 
 
 def natural(text: str) -> list[int | str]:
