@@ -126,6 +126,14 @@ def test_the_arm_column_lands_in_curve_csv_and_only_for_albl(tmp_path: Path) -> 
     assert (tmp_path / "me" / "curve.csv").read_text().splitlines()[0].split(",") == list(COLUMNS)
 
 
+def test_measured_arm_costs_are_wall_times_kept_in_the_state(tmp_path: Path) -> None:
+    motivator = albl(query_time=1.0, arm_cost="measured")
+    rows = run_episode(TinyNetwork(dropout=0.3), motivator, TRAIN, TEST, SMALL, seed=3, directory=tmp_path)
+    saved = torch.load(tmp_path / "state.pt", weights_only=True)["motivator"]
+    assert saved["flops"] == {} and 0 < saved["pending"]["cost_s"] <= rows[-1].selection_s  # the arm's part of CT
+    assert saved == motivator.state_dict()
+
+
 def test_no_test_set_label_reaches_the_reward(tmp_path: Path) -> None:
     flipped = dataclasses.replace(TEST, y=1 - TEST.y)
     runs = {}

@@ -173,9 +173,9 @@ def run_episode(
         candidates = source.candidates(pool, u, selection, config.subset_size if motivator.subset else None,
                                        len(curve))
         u_e = selection.choice(u, size=config.evaluation_size, replace=False)
+        known = pool.candidates(np.asarray(labelled)), pool.y[labelled]  # L and its γ, for a motivator that learns
         drawn = _clock(device)
-        context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator,
-                               pool.candidates(np.asarray(labelled)), pool.y[labelled])
+        context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator, *known)
         choice = choose(motivator.scores(network, context), len(candidates), name)
         chosen = _clock(device)
         notes = motivator.notes() if hasattr(motivator, "notes") else {}

@@ -194,14 +194,15 @@ def _arms_section(rep: _Report, episodes: Episodes) -> None:
     shown, numbers = [], Csv(("motivator", "arm", "episodes", "share", "share_sd"))
     figures_of = []
     for n, runs in chosen.items():
-        arms = sorted({str(a) for arms in runs for a in arms})
+        arms = sorted({str(a) for run in runs for a in run})
         for a in arms:
-            share = np.array([np.mean(arms_of == a) for arms_of in runs])
+            share = np.array([np.mean(run == a) for run in runs])
             sd = float(share.std(ddof=1)) if len(share) > 1 else 0.0
             shown.append((label(n), a, f"{share.mean():.3f} ± {sd:.3f}"))
             numbers.rows.append((n, a, len(runs), float(share.mean()), sd))
-        by_query = {a: np.mean([arms_of == a for arms_of in runs], axis=0) for a in arms}
-        figures_of.append((f"arms_{re.sub(r'[^A-Za-z0-9]+', '_', n).strip('_')}.png", figures.arm_shares(by_query, label(n)),
+        by_query = {a: np.mean([run == a for run in runs], axis=0) for a in arms}
+        file = f"arms_{re.sub(r'[^A-Za-z0-9]+', '_', n).strip('_')}.png"
+        figures_of.append((file, figures.arm_shares(by_query, label(n)),
                            f"{label(n)}: share of its {len(runs)} episodes whose query q each arm chose."))
     rep.add(Heading("Arms chosen (ALBL)"), Table(("motivator", "arm", "share of queries"), tuple(shown),
                                                  "Share of each episode's queries chosen by each arm, mean ± sd "
