@@ -28,7 +28,9 @@ c_k, ``arm_cost``: "model" (the default) is the arm's FLOPs on its first query i
 (torch.utils.flop_counter: every matmul and convolution it ran, i.e. its network passes × their
 FLOPs) ÷ ``flops_per_second``, the same for every run of the same seed and config; "measured" is the
 wall time of the arm's scoring at that query, which differs run to run. Either is kept in the state,
-so a resumed episode continues as the uninterrupted one would.
+so a resumed episode continues as the uninterrupted one would. ALBL's own work is not in c_k but is
+in its measured CT (selection_s): the reward's forward of the queried samples each query, and the
+FLOP counter's overhead on each arm's first query.
 
 Every arm scores U_s: an arm that scores all of U (Random, eq. 8) picks from U_s, which, drawn
 uniformly, leaves its choice uniform over U. All draws come from ``context.generator``.
@@ -190,7 +192,8 @@ class ActiveLearningByLearning:
 
     def state_dict(self) -> dict[str, Any]:
         """The bandit's weights and everything its next reward needs, as plain data."""
-        return {"bandit": self.bandit.state_dict(), "flops": dict(self.flops), "queried": self.queried,
+        return {"bandit": self.bandit.state_dict(), "flops": dict(self.flops),
+                "queried": {k: list(v) for k, v in self.queried.items()},
                 "rounds": self.rounds, "before": list(self.before), "pending": self.pending, "last": self.last}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
