@@ -81,14 +81,26 @@ def plugin_class(node: Any, path: str) -> type:
 
 
 def check(node: Any, path: str) -> Any:
-    """Validate a plugin node against its class's ``Config``; return the config instance."""
-    return to_schema(plugin_class(node, path).Config, node, path)
+    """Validate a plugin node against its class's ``Config``, and the plugin nodes it holds; return the config."""
+    cls = plugin_class(node, path)
+    config = to_schema(cls.Config, node, path)
+    for key in getattr(cls, "plugin_options", ()):
+        for name, part in getattr(config, key).items():
+            check(part, f"{path}.{key}.{name}")
+    return config
 
 
 def build(node: Any, path: str, **extra: Any) -> Any:
-    """Validate a plugin node and construct the plugin as ``cls(config, **extra)``."""
+    """Validate a plugin node and construct the plugin as ``cls(config, **parts, **extra)``.
+
+    A plugin that composes others (ALBL's arms) names, in ``plugin_options``, its Config fields that map
+    names to plugin nodes; each is built here and passed as the keyword of that field, name -> plugin.
+    """
     cls = plugin_class(node, path)
-    return cls(to_schema(cls.Config, node, path), **extra)
+    config = to_schema(cls.Config, node, path)
+    parts = {key: {name: build(part, f"{path}.{key}.{name}") for name, part in getattr(config, key).items()}
+             for key in getattr(cls, "plugin_options", ())}
+    return cls(config, **parts, **extra)
 
 
 def _field_comments(schema: type) -> dict[str, str]:

@@ -26,7 +26,7 @@ from graspal.motivators.bandit import Exp3
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.pool import Pool
 from graspal.query import COLUMNS, CurveRow, read_curve, run_episode
-from graspal.schema import ConfigError
+from graspal.errors import ConfigError
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}
 RANDOM = {"_target_": "graspal.motivators.random.Random"}
@@ -34,7 +34,8 @@ EPISODE = dataclasses.replace(SMALL, budget=34, initial_steps=20, steps=3)
 
 
 def albl(**options) -> ActiveLearningByLearning:
-    return ActiveLearningByLearning(ActiveLearningByLearning.Config(**options))
+    """ALBL built from its node as the query stage builds it: its arms built from theirs."""
+    return schema.build({"_target_": "graspal.motivators.albl.ActiveLearningByLearning", **options}, "motivator")
 
 
 def arms(directory: Path) -> list[str]:
@@ -158,8 +159,6 @@ def test_no_test_set_label_reaches_the_reward(tmp_path: Path) -> None:
     ({"arms": {"Me-2": ME, "random": RANDOM}}, "motivator.arms"),
     ({"arms": {"me": {"_target_": "graspal.motivators.nope.Nope"}, "random": RANDOM}}, "motivator.arms.me._target_"),
     ({"arms": {"me": {**ME, "passes": 3}, "random": RANDOM}}, "motivator.arms.me.passes"),
-    ({"arms": {"inner": {"_target_": "graspal.motivators.albl.ActiveLearningByLearning"}, "random": RANDOM}},
-     "motivator.arms.inner._target_"),
 ])
 def test_bad_options_name_their_key(options: dict, key: str) -> None:
     node = {"_target_": "graspal.motivators.albl.ActiveLearningByLearning", **options}

@@ -42,17 +42,17 @@ import math
 import re
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
-from graspal import schema
-from graspal.motivators.base import Candidates, Motivator, QueryContext
+from graspal.errors import require
+from graspal.motivators.base import Motivator, QueryContext
 from graspal.motivators.bandit import Exp3
 from graspal.motivators.common import predict
 from graspal.networks.base import GraspNetwork
-from graspal.schema import require
+from graspal.pool import Candidates
 
 ARM_COSTS = ("model", "measured")
 ARM_NAME = re.compile(r"[a-z][a-z0-9_]*")  # an arm's name is what curve.csv's arm column holds
@@ -105,10 +105,8 @@ class ActiveLearningByLearning:
             for name, node in self.arms.items():
                 require(isinstance(name, str) and ARM_NAME.fullmatch(name) is not None, "arms", name,
                         "arm names of lower-case letters, digits and _, starting with a letter")
-                require(isinstance(node, dict), f"arms.{name}", node, "a motivator node with _target_ and its options")
-                schema.check(node, f"arms.{name}")
-                require(not hasattr(schema.plugin_class(node, f"arms.{name}"), "state_dict"), f"arms.{name}._target_",
-                        node["_target_"], "a motivator without state of its own (its state would not be saved)")
+                require(isinstance(node, dict) and isinstance(node.get("_target_"), str), f"arms.{name}", node,
+                        "a motivator node with _target_ and its options")
             require(self.query_time > 0, "query_time", self.query_time, "a query time t > 0 in seconds, or inf")
             k = len(self.arms)
             require(0 < self.p_min <= 1 / k, "p_min", self.p_min, f"a probability in (0, 1/K] = (0, {1 / k:.4g}]")
@@ -118,10 +116,12 @@ class ActiveLearningByLearning:
             require(math.isfinite(self.flops_per_second) and self.flops_per_second > 0, "flops_per_second",
                     self.flops_per_second, "a positive, finite FLOP rate")
 
-    def __init__(self, config: Config) -> None:
+    plugin_options = ("arms",)  # Config.arms holds plugin nodes: whoever builds ALBL builds them (graspal.schema)
+
+    def __init__(self, config: Config, arms: Mapping[str, Motivator]) -> None:
         self.config = config
-        self.names = list(config.arms)
-        self.arms: list[Motivator] = [schema.build(node, f"motivator.arms.{n}") for n, node in config.arms.items()]
+        self.names = list(arms)
+        self.arms: list[Motivator] = list(arms.values())
         self.bandit = Exp3(len(self.arms), config.p_min, config.learning_rate)
         self.flops: dict[str, int] = {}  # arm -> FLOPs of its first query (arm_cost=model)
         self.queried: dict[str, list] = {"rows": [], "labels": [], "weights": []}  # x_{i_t}, y_{i_t}, W_t
@@ -194,7 +194,8 @@ class ActiveLearningByLearning:
         """The bandit's weights and everything its next reward needs, as plain data."""
         return {"bandit": self.bandit.state_dict(), "flops": dict(self.flops),
                 "queried": {k: list(v) for k, v in self.queried.items()},
-                "rounds": self.rounds, "before": list(self.before), "pending": self.pending, "last": self.last}
+                "rounds": self.rounds, "before": list(self.before), "pending": self.pending, "last": self.last,
+                "arms": {n: arm.state_dict() for n, arm in zip(self.names, self.arms) if hasattr(arm, "state_dict")}}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.bandit.load_state_dict(state["bandit"])
@@ -204,3 +205,6 @@ class ActiveLearningByLearning:
         self.before = [int(b) for b in state["before"]]
         self.pending = state["pending"]
         self.last = str(state["last"])
+        for name, arm in zip(self.names, self.arms):
+            if hasattr(arm, "load_state_dict"):
+                arm.load_state_dict(state["arms"][name])
