@@ -11,13 +11,15 @@ import hydra
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from graspal.config import store
 from graspal.errors import InputError
-from graspal.plugins import PRIMARY_CONFIG
+from graspal.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, stages
 
-store()
+STAGES = stages()  # graspal's and third parties', in pipeline order
+store(STAGES)
+OmegaConf.register_new_resolver("graspal_stages", lambda: " → ".join(STAGES), replace=True)  # for --help
 
 
 def backend_options() -> list[str]:
@@ -29,14 +31,15 @@ def backend_options() -> list[str]:
 def app(cfg: DictConfig) -> dict[str, Any] | None:
     """Run the chosen stages into this job's output directory."""
     from graspal.orchestrator import run_pipeline
-    from graspal.stages import BUILTIN_STAGES
 
     for name in ("lightning.pytorch", "lightning.fabric"):  # their INFO lines (GPU available: …) are noise here
         logging.getLogger(name).setLevel(logging.WARNING)
     hc = HydraConfig.get()
     root = Path(hc.runtime.output_dir)
     try:
-        results = run_pipeline(cfg, root, BUILTIN_STAGES, backend_options())
+        options = {g: c for g, c in hc.runtime.choices.items() if g in PLUGIN_GROUPS and isinstance(c, str)}
+        results = run_pipeline(cfg, root, STAGES, backend_options(), options=options,
+                               overrides=list(hc.overrides.task))
     except InputError as err:
         if hc.mode == RunMode.MULTIRUN:
             raise  # the launcher records this job as failed and goes on with the others

@@ -1,6 +1,7 @@
 """The orchestrator: checks the whole config, plans the stages, and runs them under Lightning Fabric.
 
-collect → label → train → query → report (DESIGN §1). Each stage reads earlier stages' artifacts
+The chosen stages run in pipeline order (each stage's ``after``; graspal's own: collect → label → train
+→ query → report, DESIGN §1), however ``stages`` lists them. Each stage reads earlier stages' artifacts
 from this run's directory or from ``from_run``, and writes its own into ``<run>/<stage>/``.
 Everything that can be checked (option values, ranges, unknown keys, missing inputs, a run
 directory made with another config) is checked before the first stage starts.
@@ -12,56 +13,18 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Protocol
+from typing import Any, Mapping
 
 from omegaconf import DictConfig
 
 from graspal import schema
 from graspal.config import FabricConfig
+from graspal.plugins import PLUGIN_GROUPS
 from graspal.rundir import RunDir, StageRecord, diff, fingerprint, sections_of
+from graspal.stage import Stage, StageContext
 from graspal.schema import ConfigError
 
 log = logging.getLogger(__name__)
-
-PLUGIN_GROUPS = ("backend", "controller", "network", "motivator")
-
-
-class Stage(Protocol):
-    """One step of the pipeline."""
-
-    name: str
-    sections: tuple[str, ...]  # config sections whose values the stage's artifacts depend on
-    inputs: tuple[str, ...]  # earlier stages whose artifacts it reads
-    needs_backend: bool  # whether `backend` must be chosen (`+backend=…`)
-    Config: type | None  # dataclass schema of cfg[name], or None when the stage has no section
-
-    def run(self, ctx: "StageContext") -> dict[str, Any]:
-        """Do the stage's work into ctx.out; return its headline figures."""
-
-    # Optional: ``check(cfg, settings)`` refuses settings that depend on other sections, at planning;
-    # ``optional_inputs``: earlier stages read when present (their fingerprints count when they are);
-    # ``derived = True``: the stage only summarises others, so a changed fingerprint reruns it;
-    # ``sections_for(cfg, settings)``: the sections, where they depend on the settings.
-
-
-@dataclass
-class StageContext:
-    """What a stage sees: the config, its output directory, its inputs and the Fabric."""
-
-    cfg: DictConfig
-    run: RunDir
-    out: Path
-    inputs: dict[str, Path]
-    fabric: Any  # lightning.fabric.Fabric
-    settings: Any = None  # the stage's own checked Config instance
-    _plugins: dict[tuple, Any] = field(default_factory=dict)
-
-    def plugin(self, group: str, **extra: Any) -> Any:
-        """The plugin chosen in ``group``, built once per set of keyword arguments from its checked config."""
-        key = (group, tuple(sorted(extra.items())))
-        if key not in self._plugins:
-            self._plugins[key] = schema.build(self.cfg[group], group, **extra)
-        return self._plugins[key]
 
 
 class BackendMissing(ConfigError):
@@ -97,7 +60,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
     unknown = [n for n in names if n not in stages]
     if unknown:
         raise ConfigError(f"stages={names}: unknown stage {unknown[0]!r}; expected some of {list(stages)}")
-    chosen = [stages[n] for n in names]
+    chosen = [stage for name, stage in stages.items() if name in names]  # ``stages`` is in pipeline order
     if any(s.needs_backend for s in chosen) and not schema.chosen(cfg, "backend"):
         needing = [s.name for s in chosen if s.needs_backend]
         raise BackendMissing(
@@ -106,19 +69,18 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
         )
     check_plugins(cfg)
     earlier = RunDir(Path(cfg.from_run)) if cfg.get("from_run") else None
-    if earlier is not None and not (earlier.root / "manifest.json").exists():
+    if earlier is not None and not earlier.exists():
         raise ConfigError(f"from_run={str(earlier.root)!r}: not a graspal run directory (no manifest.json)")
     fingerprints: dict[str, str] = {}
     plans: list[Plan] = []
     for stage in chosen:
         settings = schema.to_schema(stage.Config, cfg.get(stage.name), stage.name) if stage.Config else None
-        if hasattr(stage, "check"):
-            stage.check(cfg, settings)
+        stage.check(cfg, settings)
         inputs: dict[str, Path] = {}
         input_prints: dict[str, str] = {}
-        for need in (*stage.inputs, *getattr(stage, "optional_inputs", ())):
+        for need in (*stage.inputs, *stage.optional_inputs):
             if need in fingerprints:
-                inputs[need], input_prints[need] = run.stage_dir(need), fingerprints[need]
+                inputs[need], input_prints[need] = run.root / need, fingerprints[need]
             elif (rec := run.done(need)) is not None:
                 inputs[need], input_prints[need] = run.root / need, rec.fingerprint
             elif earlier is not None and (rec := earlier.done(need)) is not None:
@@ -129,11 +91,10 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
                     f"stage {stage.name!r} needs the artifacts of stage {need!r}, which are not in {where}:"
                     f" add {need!r} to stages, or point from_run at a run that has them"
                 )
-        keys = stage.sections_for(cfg, settings) if hasattr(stage, "sections_for") else stage.sections
-        sections = sections_of(cfg, keys)
+        sections = sections_of(cfg, stage.sections_for(cfg, settings))
         fp = fingerprint(sections, input_prints)
         old = run.record(stage.name)
-        if old is not None and old.fingerprint != fp and getattr(stage, "derived", False):
+        if old is not None and old.fingerprint != fp and stage.derived:
             old = None  # made from the other artifacts alone (a report): written anew, nothing is lost
         if old is not None and old.fingerprint != fp:
             changes = diff(old.config, sections) or [f"inputs: {old.inputs} -> {record_inputs(inputs)}"]
@@ -167,9 +128,14 @@ def make_fabric(cfg: DictConfig, root: Path) -> Any:
 
 
 def run_pipeline(
-    cfg: DictConfig, root: Path, stages: Mapping[str, Stage], backend_options: list[str] | None = None
+    cfg: DictConfig, root: Path, stages: Mapping[str, Stage], backend_options: list[str] | None = None, *,
+    options: Mapping[str, str] | None = None, overrides: list[str] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """Plan, then run every chosen stage that is not already done; return each stage's figures."""
+    """Plan, then run every chosen stage that is not already done; return each stage's figures.
+
+    ``options`` (plugin group -> option chosen) and ``overrides`` are the command line's, recorded with
+    each stage the run makes, so that the report names what ran as the command named it.
+    """
     run = RunDir(root)
     plans = plan(cfg, run, stages, backend_options or [])
     fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
@@ -181,9 +147,10 @@ def run_pipeline(
             results[name] = run.done(name).metrics  # type: ignore[union-attr]
             continue
         log.info("stage %s: starting (inputs: %s)", name, {k: str(v) for k, v in p.inputs.items()} or "none")
+        p.record.options, p.record.overrides = dict(options or {}), list(overrides or [])
         run.write(name, p.record)
         start = time.perf_counter()
-        ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings)
+        ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))
         metrics = p.stage.run(ctx) or {}
         p.record.status, p.record.metrics = "done", metrics
         p.record.seconds = round(time.perf_counter() - start, 3)

@@ -32,6 +32,8 @@ class StageRecord:
     inputs: dict[str, str] = field(default_factory=dict)  # input stage -> directory it was read from
     metrics: dict[str, Any] = field(default_factory=dict)  # headline figures the stage returned
     seconds: float = 0.0
+    options: dict[str, str] = field(default_factory=dict)  # plugin group -> the option the command chose ("ee")
+    overrides: list[str] = field(default_factory=list)  # the command line's overrides ("motivator.lookahead=head")
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:
@@ -61,11 +63,14 @@ def diff(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> list[str
 
 
 class RunDir:
-    """A run directory and its manifest."""
+    """A run directory and its manifest; nothing is created before a stage is written."""
 
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
-        self.root.mkdir(parents=True, exist_ok=True)
+
+    def exists(self) -> bool:
+        """Whether the directory holds a manifest: a graspal run."""
+        return (self.root / MANIFEST).is_file()
 
     def stage_dir(self, stage: str) -> Path:
         path = self.root / stage
@@ -76,9 +81,13 @@ class RunDir:
         path = self.root / MANIFEST
         if not path.exists():
             return {"version": MANIFEST_VERSION, "stages": {}}
-        data = json.loads(path.read_text())
-        if data.get("version") != MANIFEST_VERSION:
-            raise InputError(f"{path}: manifest version {data.get('version')!r}, expected {MANIFEST_VERSION}")
+        try:
+            data = json.loads(path.read_text())
+        except (ValueError, UnicodeDecodeError) as err:
+            raise InputError(f"{path}: not JSON ({err}); expected a graspal run's manifest") from None
+        version = data.get("version") if isinstance(data, dict) else None
+        if version != MANIFEST_VERSION:
+            raise InputError(f"{path}: manifest version {version!r}, expected {MANIFEST_VERSION}")
         return data
 
     def record(self, stage: str) -> StageRecord | None:
@@ -93,6 +102,7 @@ class RunDir:
         """Store a stage's record atomically (a killed process leaves the old manifest intact)."""
         data = self._read()
         data["stages"][stage] = asdict(rec)
+        self.root.mkdir(parents=True, exist_ok=True)
         tmp = self.root / f".{MANIFEST}.{os.getpid()}.tmp"
         tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=str))
         tmp.replace(self.root / MANIFEST)

@@ -12,9 +12,8 @@ import pytest
 from hydra import compose, initialize_config_module
 from omegaconf import DictConfig, open_dict
 
-import graspal.cli  # noqa: F401  (stores the config schema)
+from graspal.cli import STAGES  # importing it stores the config schema
 from graspal.orchestrator import run_pipeline
-from graspal.stages import BUILTIN_STAGES
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -44,7 +43,7 @@ def collected(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("collected")
     cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=40", "collect.workers=1",
                        "label.train_frames=6", "label.test_frames=4"])
-    run_pipeline(cfg, root, BUILTIN_STAGES)
+    run_pipeline(cfg, root, STAGES)
     return root
 
 

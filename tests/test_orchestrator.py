@@ -8,15 +8,19 @@ from typing import Any
 
 import pytest
 
-from graspal.config import CollectConfig, LabelConfig
-from graspal.orchestrator import BackendMissing, StageContext, run_pipeline
+from graspal.errors import InputError
+from graspal.orchestrator import BackendMissing, run_pipeline
+from graspal.plugins import pipeline_order
 from graspal.schema import ConfigError
+from graspal.stage import Stage, StageContext
+from graspal.stages.collect import CollectConfig
+from graspal.stages.label import LabelConfig
 
 
-class Produce:
+class Produce(Stage):
     """A test 'collect': writes `trials` lines."""
 
-    name, sections, inputs, needs_backend, Config = "collect", ("collect", "seed"), (), False, CollectConfig
+    name, sections, Config = "collect", ("collect", "seed"), CollectConfig
 
     def __init__(self) -> None:
         self.calls = 0
@@ -27,10 +31,10 @@ class Produce:
         return {"trials": ctx.settings.trials, "device": str(ctx.fabric.device)}
 
 
-class Consume:
+class Consume(Stage):
     """A test 'label': reads the collect artifacts it was handed."""
 
-    name, sections, inputs, needs_backend, Config = "label", ("label",), ("collect",), False, LabelConfig
+    name, after, sections, inputs, Config = "label", ("collect",), ("label",), ("collect",), LabelConfig
 
     def __init__(self) -> None:
         self.calls = 0
@@ -43,7 +47,7 @@ class Consume:
 
 
 class NeedsRobot(Produce):
-    name, needs_backend = "query", True
+    name, after, needs_backend = "query", ("label",), True
 
 
 BARE = ["~controller", "~network", "~motivator"]  # the test stages use no plugins
@@ -110,6 +114,28 @@ def test_unknown_stage_and_missing_backend(make_config, tmp_path: Path) -> None:
     assert not (tmp_path / "manifest.json").exists()
 
 
+def test_stages_run_in_pipeline_order_however_listed(make_config, tmp_path: Path) -> None:
+    stages = stage_set()
+    out = run_pipeline(make_config([*BARE, "stages=[label,collect]", "collect.trials=2"]), tmp_path, stages)
+    assert list(out) == ["collect", "label"] and out["label"]["n"] == 2
+
+
+def test_pipeline_order_follows_after_and_refuses_a_cycle() -> None:
+    late = type("Late", (Stage,), {"name": "export", "after": ("report",)})()
+    stages = {"export": late, **stage_set(), "report": Summarise()}
+    assert list(pipeline_order(stages)) == ["collect", "label", "query", "report", "export"]
+    first = type("First", (Stage,), {"name": "collect", "after": ("export",)})()
+    second = type("Second", (Stage,), {"name": "export", "after": ("collect",)})()
+    with pytest.raises(InputError, match=r"stages \['collect', 'export'\]: .* form a cycle"):
+        pipeline_order({"collect": first, "export": second, "report": Summarise()})
+
+
+def test_refused_plan_leaves_no_directory(make_config, tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=r"needs the artifacts of stage 'collect'"):
+        run_pipeline(make_config([*BARE, "stages=[label]"]), tmp_path / "new", stage_set())
+    assert not (tmp_path / "new").exists()
+
+
 def test_range_errors_name_key_value_and_expectation(make_config, tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"collect.trials=-2: expected a positive number of trials"):
         run_pipeline(make_config([*BARE, "stages=[collect]", "collect.trials=-2"]), tmp_path, stage_set())
@@ -119,7 +145,7 @@ def test_range_errors_name_key_value_and_expectation(make_config, tmp_path: Path
 class Summarise(Consume):
     """A test 'report': reads 'collect' when there is one, and is still runnable without."""
 
-    name, sections, inputs, optional_inputs, Config = "report", ("report",), (), ("collect",), None
+    name, after, sections, inputs, optional_inputs, Config = "report", ("query",), ("report",), (), ("collect",), None
     derived = True
 
     def run(self, ctx: StageContext) -> dict[str, Any]:

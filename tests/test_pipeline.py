@@ -11,21 +11,20 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
+from conftest import SMALL_QUERY, SMALL_TRAIN, STAGES, compose_run, run_graspal
 
+from graspal import artifacts
 from graspal.orchestrator import run_pipeline
 from graspal.recording import read_trials, scan
-from graspal.stages import BUILTIN_STAGES
-from graspal.stages.collect import sources
 
 
 def trial_ids(run: Path) -> list[int]:
-    return sorted(t.trial_id for f in sources(run / "collect") for t in read_trials(f))
+    return sorted(t.trial_id for f in artifacts.read_sources(run / "collect") for t in read_trials(f))
 
 
 def test_collect_and_label_on_real_physics(collected: Path) -> None:
     assert trial_ids(collected) == list(range(40))
-    balance = json.loads((collected / "label" / "balance.json").read_text())
+    balance = artifacts.read_balance(collected / "label")
     train = balance["splits"]["train"]["trials"]
     assert 0.3 <= train["1"] / (train["1"] + train["0"]) <= 0.7  # 000's goals straddle the targets about half the time
     assert balance["splits"]["test"]["trials"]["1"] + balance["splits"]["test"]["trials"]["0"] == 10
@@ -33,8 +32,8 @@ def test_collect_and_label_on_real_physics(collected: Path) -> None:
 
 def test_two_workers_record_the_same_trials_as_one(tmp_path: Path, collected: Path) -> None:
     cfg = compose_run(["+backend=pybullet", "stages=[collect]", "collect.trials=6", "collect.workers=2"])
-    run_pipeline(cfg, tmp_path, BUILTIN_STAGES)
-    two = {t.trial_id: t for f in sources(tmp_path / "collect") for t in read_trials(f)}
+    run_pipeline(cfg, tmp_path, STAGES)
+    two = {t.trial_id: t for f in artifacts.read_sources(tmp_path / "collect") for t in read_trials(f)}
     one = {t.trial_id: t for t in read_trials(collected / "collect" / "shard-0.mcap") if t.trial_id < 6}
     assert sorted(two) == list(range(6)) and len(scan(tmp_path / "collect" / "shard-1.mcap").trial_ids) == 3
     for i in range(6):
@@ -69,33 +68,32 @@ def test_every_motivator_runs_the_pool_protocol_on_recorded_sim_data(tmp_path: P
                                                                      motivator: str) -> None:
     cfg = compose_run([f"motivator={motivator}", "stages=[query]", f"from_run={collected}", "network=conv1",
                        "network.dropout=0.5", "query.mode=pool", *SMALL_QUERY])
-    out = run_pipeline(cfg, tmp_path, BUILTIN_STAGES)["query"]
+    out = run_pipeline(cfg, tmp_path, STAGES)["query"]
     assert out["queries"] == 3
-    rows = (tmp_path / "query" / "curve.csv").read_text().splitlines()
-    assert len(rows) == 1 + 4 and (tmp_path / "query" / "curve.png").stat().st_size > 0
-    summary = json.loads((tmp_path / "query" / "summary.json").read_text())
-    assert summary["mode"] == "pool" and summary["motivator"].endswith(
+    assert len(artifacts.read_curve(tmp_path / "query")) == 1 + 3
+    assert (tmp_path / "query" / "curve.png").stat().st_size > 0
+    summary = json.loads(artifacts.QUERY_SUMMARY.of_run(tmp_path).read_text())
+    assert summary["mode"] == "pool" and summary["motivator_target"].endswith(
         {"random": "Random", "me": "MaxEntropy", "medo": "MCDropout", "mein": "InputNoise",
          "ee": "ExpectedError", "hybrid": "Hybrid"}[motivator])
 
 
 def test_a_pool_query_depends_on_neither_backend_nor_controller(tmp_path: Path, collected: Path) -> None:
     common = ["stages=[query]", f"from_run={collected}", "network=conv1", "query.mode=pool", *SMALL_QUERY]
-    first = run_pipeline(compose_run(["+backend=pybullet", *common]), tmp_path, BUILTIN_STAGES)["query"]
-    again = run_pipeline(compose_run(["controller=reach", *common]), tmp_path, BUILTIN_STAGES)["query"]
+    first = run_pipeline(compose_run(["+backend=pybullet", *common]), tmp_path, STAGES)["query"]
+    again = run_pipeline(compose_run(["controller=reach", *common]), tmp_path, STAGES)["query"]
     assert again == first  # the finished episode is found and skipped, not refused as another config
 
 
 def test_live_queries_execute_and_record_each_chosen_grasp(tmp_path: Path, collected: Path) -> None:
     cfg = compose_run(["+backend=pybullet", "motivator=me", "stages=[query]", f"from_run={collected}",
                        "network=conv1", *SMALL_QUERY])
-    run_pipeline(cfg, tmp_path, BUILTIN_STAGES)
-    summary = json.loads((tmp_path / "query" / "summary.json").read_text())
-    assert summary["mode"] == "live"
-    executed = list(read_trials(tmp_path / "query" / "trials.mcap"))
+    run_pipeline(cfg, tmp_path, STAGES)
+    summary = json.loads(artifacts.QUERY_SUMMARY.of_run(tmp_path).read_text())
+    assert summary["mode"] == "live" and summary["motivator"] == "MaxEntropy"  # no option named: the class
+    executed = list(read_trials(artifacts.QUERY_TRIALS.of_run(tmp_path)))
     assert [t.trial_id for t in executed] == [1, 2, 3]
-    labels = [line.split(",")[-1] for line in (tmp_path / "query" / "curve.csv").read_text().splitlines()[2:]]
-    assert labels == [str(t.label) if t.label is not None else "" for t in executed]
+    assert [r.label for r in artifacts.read_curve(tmp_path / "query")[1:]] == [t.label for t in executed]
 
 
 def test_main_job_end_to_end_prints_where_and_what(tmp_path: Path) -> None:

@@ -18,6 +18,7 @@ import torch
 from test_motivators import TinyNetwork
 
 from graspal import schema
+from graspal.artifacts import CURVE_COLUMNS, CurveRow, read_curve
 from graspal.backends.pybullet import PybulletBackend
 from graspal.control.programs import Grasp
 from graspal.motivators.base import QueryContext
@@ -26,7 +27,7 @@ from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.conv import ConvNet
 from graspal.pool import Pool
-from graspal.query import COLUMNS, CurveRow, QueryConfig, read_curve, run_episode
+from graspal.query import QueryConfig, run_episode
 from graspal.query.sources import LiveSource
 from graspal.query.update import TorchUpdate
 from graspal.samples import Samples
@@ -97,8 +98,8 @@ def test_episode_runs_to_the_budget(name: str, tmp_path: Path) -> None:
     assert rows[0].index is None and rows[0].selection_s == rows[0].robot_s == 0.0
     assert all(r.selection_s > 0 and r.robot_s > 0 and r.update_s > 0 for r in rows[1:])
     assert rows[-1].accuracy == pytest.approx(np_accuracy(net, TEST), abs=1e-9)
-    assert read_curve(tmp_path / "curve.csv") == rows
-    assert (tmp_path / "curve.csv").read_text().splitlines()[0] == ",".join(COLUMNS)
+    assert read_curve(tmp_path) == rows
+    assert (tmp_path / "curve.csv").read_text().splitlines()[0] == ",".join(CURVE_COLUMNS)
 
 
 def test_candidates_are_fresh_subsets_of_u(tmp_path: Path) -> None:
@@ -264,7 +265,7 @@ def kill_after(directory: Path, rows: int) -> None:
 def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_path: Path) -> None:
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     kill_after(killed, 3)
-    first = read_curve(killed / "curve.csv")
+    first = read_curve(killed)
     assert 4 <= len(first) < 20
     kill_after(killed, len(first) + 5)  # resumed, then killed again
     finish, uninterrupted = launch(killed), launch(whole)
@@ -273,7 +274,7 @@ def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_pat
     def strip(rows: list[CurveRow]) -> list[tuple]:
         return [(r.query, r.labelled, r.accuracy, r.index, r.label) for r in rows]
 
-    resumed, reference = read_curve(killed / "curve.csv"), read_curve(whole / "curve.csv")
+    resumed, reference = read_curve(killed), read_curve(whole)
     assert len(reference) == 25 and strip(resumed) == strip(reference)
     a, b = (torch.load(d / "state.pt", weights_only=True) for d in (killed, whole))
     assert a["labelled"] == b["labelled"] and len(set(a["labelled"])) == 34

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from graspal import artifacts
+from graspal.artifacts import CurveRow, ObjectRow
 from graspal.report import expand_multirun, load_sweep, write_report
-from graspal.training.evaluate import CSV_COLUMNS
+from graspal.rundir import RunDir, StageRecord
 
 BUDGET = 12
 # (motivator option, seed, base accuracy, selection_s, update_s) of the query sweep's episodes
@@ -20,49 +21,52 @@ EE = [("ee", s, a, 2.0, 0.1) for s, a in enumerate([0.5, 0.52, 0.54])]  # a_k = 
 ROBOT_S = 3.0  # every query's robot time: on no axis
 
 
-def _hydra(job: Path, choices: dict[str, str], seed: int, overrides: tuple[str, ...] = ()) -> None:
-    (job / ".hydra").mkdir(parents=True)
-    targets = {"motivator": "graspal.motivators.Thing", "network": "graspal.networks.Thing"}
-    config = [f"seed: {seed}"] + [f"{g}:\n  _target_: {targets[g]}" for g in choices]
-    (job / ".hydra" / "config.yaml").write_text("\n".join(config) + "\nquery:\n  budget: 12\n")
-    lines = "".join(f"      {g}: {c}\n" for g, c in choices.items())
-    task = "".join(f"    - {o}\n" for o in (*(f"{g}={c}" for g, c in choices.items()), f"seed={seed}", *overrides))
-    (job / ".hydra" / "hydra.yaml").write_text(f"hydra:\n  run:\n    dir: ${{now:%H}}\n  runtime:\n    choices:\n{lines}"
-                                               f"  overrides:\n    task:\n{task}")
+def _record(job: Path, stage: str, seed: int, config: dict, overrides: tuple[str, ...] = (),
+            inputs: dict[str, str] | None = None) -> None:
+    """A Hydra job dir whose manifest says ``stage`` finished with ``config`` and the command's ``overrides``."""
+    (job / ".hydra").mkdir(parents=True, exist_ok=True)
+    RunDir(job).write(stage, StageRecord("done", "0", {"seed": seed, **config}, inputs or {},
+                                         overrides=list(overrides)))
 
 
-def _curve(job: Path, accuracy: list[float], selection: float, update: float) -> None:
-    (job / "query").mkdir(parents=True, exist_ok=True)
-    with (job / "query" / "curve.csv").open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["query", "labelled", "accuracy", "selection_s", "robot_s", "update_s", "index", "label"])
-        for k, a in enumerate(accuracy):
-            w.writerow([k, 10 + k, a, "" if k == 0 else selection, "" if k == 0 else ROBOT_S, "" if k == 0 else update,
-                        "" if k == 0 else 100 + k, "" if k == 0 else k % 2])
+def _dataset(root: Path) -> Path:
+    """The run an episode's asymptote comes from: its train stage's summary (000 §V)."""
+    train = root / "dataset" / "train"
+    if not train.is_dir():
+        train.mkdir(parents=True)
+        _summary(train, "conv3", {k: (0.856, 0.5) for k in artifacts.TRAIN_SCORES}, [])
+    return train
+
+
+def _summary(train: Path, network: str, blocks: dict[str, tuple[float, float]], warnings: list[str]) -> None:
+    artifacts.write_train_summary(train, {"network": network, "asymptote": blocks["novel_objects_per_sample"][0],
+                                          "warnings": warnings,
+                                          **{k: {"accuracy": a, "majority_accuracy": m} for k, (a, m) in blocks.items()}})
 
 
 def _query_job(job: Path, motivator: str, seed: int, base: float, sel: float, upd: float, queries: int = BUDGET,
-               overrides: tuple[str, ...] = ()) -> None:
-    _hydra(job, {"motivator": motivator}, seed, overrides)
+               overrides: tuple[str, ...] = (), options: dict | None = None) -> None:
+    node = {"_target_": "graspal.motivators.Thing", **(options or {})}
+    _record(job, "query", seed, {"motivator": node}, (f"motivator={motivator}", f"seed={seed}", *overrides),
+            {"train": str(_dataset(job.parent.parent))})
     slope = 0.02 if motivator == "ee" else 0.0
-    _curve(job, [base + slope * k for k in range(queries + 1)], sel, upd)
-    (job / "query" / "summary.json").write_text(json.dumps({"motivator": motivator, "seed": seed, "asymptote": 0.856}))
+    (job / "query").mkdir(parents=True)
+    artifacts.write_curve(job / "query", [
+        CurveRow(k, 10 + k, base + slope * k, *((0.0, 0.0, 0.0) if k == 0 else (sel, ROBOT_S, upd)),
+                 None if k == 0 else 100 + k, None if k == 0 else k % 2) for k in range(queries + 1)])
+    artifacts.write_query_summary(job / "query", {"motivator": motivator, "seed": seed, "queries": queries})
 
 
-def _train_job(job: Path, network: str, seed: int, level: float) -> None:
-    _hydra(job, {"network": network}, seed)
+def _train_job(job: Path, network: str, seed: int, level: float, blocks: dict | None = None,
+               warnings: list[str] | None = None) -> None:
+    _record(job, "train", seed, {"train": {}}, (f"network={network}", f"seed={seed}"))
     (job / "train").mkdir()
-    with (job / "train" / "metrics.csv").open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["epoch", "train_loss", "val_loss", "val_accuracy"])
-        for e in range(6):
-            w.writerow([e, 1.0 / (e + 1), 1.1 / (e + 1), level * (1 - 0.5 ** (e + 1))])
-    with (job / "train" / "novel_objects.csv").open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_COLUMNS)
-        w.writerow(["Trash can", 5, 5, 4, 5, 0.9, "graspable"])
-        w.writerow(["Small ball", 0, 0, 5, 5, 1.0, "too small"])
-        w.writerow(["Total", 5, 5, 9, 10, 0.93, ""])
+    artifacts.write_metrics(job / "train", [{"epoch": e, "train_loss": 1.0 / (e + 1), "val_loss": 1.1 / (e + 1),
+                                             "val_accuracy": level * (1 - 0.5 ** (e + 1))} for e in range(6)])
+    artifacts.write_novel_objects(job / "train", [ObjectRow("Trash can", 5, 5, 4, 5, "graspable"),
+                                                  ObjectRow("Small ball", 0, 0, 5, 5, "too small"),
+                                                  ObjectRow("Total", 5, 5, 9, 10)])
+    _summary(job / "train", network, blocks or {k: (level, 0.5) for k in artifacts.TRAIN_SCORES}, warnings or [])
 
 
 @pytest.fixture()
@@ -73,8 +77,8 @@ def sweep(tmp_path: Path) -> dict[str, Path]:
     for i, job in enumerate(jobs):
         _query_job(multirun / str(i), *job)
     n = len(jobs)
-    _hydra(multirun / str(n), {"motivator": "ee"}, 3)  # died before the query stage: no query/
-    _hydra(multirun / str(n + 1), {"motivator": "ee"}, 4)
+    (multirun / str(n) / ".hydra").mkdir(parents=True)  # died before the query stage: no query/
+    (multirun / str(n + 1) / ".hydra").mkdir(parents=True)
     (multirun / str(n + 1) / "query").mkdir()  # killed inside it: query/ but no curve.csv
     _query_job(multirun / str(n + 2), "ee", 5, 0.5, 1.5, 0.5, queries=5)  # partial
     _query_job(multirun / str(n + 3), "me", 9, 0.8, 0.25, 0.25)
@@ -239,7 +243,7 @@ def test_any_query_time_and_bad_ones(sweep, tmp_path: Path):
 
 def test_report_over_a_sweep_where_everything_failed(tmp_path: Path):
     job = tmp_path / "sweep" / "0"
-    _hydra(job, {"motivator": "me"}, 0)
+    (job / ".hydra").mkdir(parents=True)
     (job / "query").mkdir()
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert "| 0 | missing | no query/curve.csv |" in md and "Table II" not in md
@@ -253,12 +257,8 @@ def test_a_sweep_over_a_motivator_option_reports_each_value(tmp_path: Path):
             ("full", 2.0, ("motivator.passes=3", "motivator.lookahead=full")),
             ("head", 0.1, ("motivator.lookahead=head", "motivator.passes=3", "query.steps=2"))]
     for i, (lookahead, sel, overrides) in enumerate(jobs):
-        job = tmp_path / "sweep" / str(i)
-        _query_job(job, "ee", i // 2, 0.5, sel, 0.5, overrides=overrides)
-        config = job / ".hydra" / "config.yaml"
-        config.write_text(config.read_text().replace("_target_: graspal.motivators.Thing",
-                                                     f"_target_: graspal.motivators.Thing\n  lookahead: {lookahead}\n"
-                                                     "  passes: 3"))
+        _query_job(tmp_path / "sweep" / str(i), "ee", i // 2, 0.5, sel, 0.5, overrides=overrides,
+                   options={"lookahead": lookahead, "passes": 3})
     sweep = load_sweep(expand_multirun(tmp_path / "sweep"))
     assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full passes=3", "ee lookahead=head passes=3"]
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
@@ -269,12 +269,9 @@ def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_noth
     for i, (network, warnings) in enumerate([("conv1", ["novel objects, per trial (K = 5): the network predicts "
                                                         "γ = 0 for every trial, so it has learned nothing"]),
                                              ("conv3", [])]):
-        job = tmp_path / "sweep" / str(i)
-        _train_job(job, network, 0, 0.9)
         blocks = {"heldout_training_objects": (0.9, 0.55), "novel_objects_per_sample": (0.8, 0.6),
                   "novel_objects_per_trial": (0.85 if warnings == [] else 0.68, 0.68)}
-        (job / "train" / "summary.json").write_text(json.dumps(
-            {**{k: {"accuracy": a, "majority_accuracy": m} for k, (a, m) in blocks.items()}, "warnings": warnings}))
+        _train_job(tmp_path / "sweep" / str(i), network, 0, 0.9, blocks, warnings)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert "## Training: held-out training-object accuracy (001 Fig. 9)" in md
     assert "| conv1 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.680 (0.680) |" in md

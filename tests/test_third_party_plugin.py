@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from conftest import REPO, SMALL_QUERY, run_graspal
+
+from graspal import artifacts
 
 
 @pytest.fixture(scope="module")
@@ -31,6 +35,37 @@ def test_installed_plugins_options_appear_in_help(installed: dict[str, str], tmp
     out = run_graspal("--help", cwd=tmp_path, env=installed)
     assert "motivator: ee, hybrid, margin, me, medo, mein, random" in out.stdout
     assert "network: conv1, conv3, conv5, pooled_mlp" in out.stdout
+    assert "Stages: collect → label → train → query → report → export" in out.stdout
+
+
+def test_a_stage_registered_by_entry_point_is_ordered_and_planned(installed: dict[str, str], tmp_path: Path) -> None:
+    code = ("from graspal.cli import STAGES; from graspal.config import root_config; import dataclasses;"
+            "print(list(STAGES)); print([f.name for f in dataclasses.fields(root_config(STAGES))])")
+    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, **installed}, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    order, fields = (eval(line) for line in out.stdout.splitlines())
+    assert order == ["collect", "label", "train", "query", "report", "export"]
+    assert "export" in fields and fields.index("export") > fields.index("report")  # its options: the export section
+    bare = run_graspal("stages=[export]", f"hydra.run.dir={tmp_path / 'bare'}", cwd=tmp_path, env=installed)
+    assert bare.returncode == 2 and "stage 'export' needs the artifacts of stage 'label'" in bare.stderr
+    assert not (tmp_path / "bare" / "export").exists()
+
+
+def test_the_export_stage_runs_from_the_command_line(installed: dict[str, str], tmp_path: Path,
+                                                     collected: Path) -> None:
+    run = tmp_path / "run"
+    out = run_graspal("stages=[export]", f"from_run={collected}", "export.per=frame", f"hydra.run.dir={run}",
+                      cwd=tmp_path, env=installed)
+    assert out.returncode == 0, out.stderr[-2000:]
+    with (run / "export" / "trials.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    train, test = (artifacts.read_samples(collected / "label", split) for split in ("train", "test"))
+    assert len(rows) == len(train) + len(test) and f"export: rows={len(rows)}, per=frame" in out.stdout
+    first = rows[0]
+    assert (first["split"], int(first["trial"]), int(first["gamma"])) == ("train", int(train.trial[0]), int(train.y[0]))
+    assert float(first["x_left"]) == float(train.g[0, 0]) and float(first["head"]) == float(train.s[0, 0])
+    refused = run_graspal("stages=[export]", f"from_run={collected}", "export.per=goal", cwd=tmp_path, env=installed)
+    assert refused.returncode == 2 and "export.per='goal': expected trial or frame" in refused.stderr
 
 
 def test_installed_plugins_motivator_and_network_are_what_runs(installed: dict[str, str], tmp_path: Path,
@@ -39,7 +74,8 @@ def test_installed_plugins_motivator_and_network_are_what_runs(installed: dict[s
     out = run_graspal("motivator=margin", "network=pooled_mlp", "stages=[query]", f"from_run={collected}",
                       *SMALL_QUERY, f"hydra.run.dir={run}", cwd=tmp_path, env=installed)
     assert out.returncode == 0, out.stderr[-2000:]
-    summary = json.loads((run / "query" / "summary.json").read_text())
-    assert summary["motivator"] == "graspal_example.margin.LeastMargin" and summary["queries"] == 3
+    summary = json.loads(artifacts.QUERY_SUMMARY.of_run(run).read_text())
+    assert summary["motivator_target"] == "graspal_example.margin.LeastMargin" and summary["queries"] == 3
+    assert artifacts.read_query_summary(run / "query").motivator == "margin"  # the option, as the command named it
     manifest = json.loads((run / "manifest.json").read_text())
     assert manifest["stages"]["query"]["config"]["network"]["_target_"] == "graspal_example.pooled_mlp.PooledMLP"

@@ -17,13 +17,13 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from graspal import artifacts
 from graspal.networks.conv import ConvNet
 from graspal.orchestrator import StageContext
 from graspal.pool import Pool
 from graspal.rundir import RunDir
 from graspal.samples import Samples
 from graspal.schema import ConfigError, to_schema
-from graspal.stages.label import TEST, TRAIN
 from graspal.stages.train import Train
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint
 from graspal.training.config import OptimizerConfig, TrainConfig, build_optimizer
@@ -113,10 +113,9 @@ def test_training_learns_what_generalises_to_novel_objects(data, trained) -> Non
     assert scores.accuracy >= 0.75, scores
     table = (result.out_dir / "novel_objects.md").read_text()
     assert "| novel-13 |" in table and "| **Total** |" in table
-    with open(result.out_dir / "novel_objects.csv") as f:
-        rows = list(csv.DictReader(f))
-    assert [r["target"] for r in rows] == ["novel-13", "novel-20", "Total"]
-    assert sum(int(r["attempts_gamma1"]) + int(r["attempts_gamma0"]) for r in rows[:-1]) == 60
+    rows = artifacts.read_novel_objects(result.out_dir)
+    assert [r.target for r in rows] == ["novel-13", "novel-20"]  # the Total row is the report's own
+    assert sum(r.attempts_gamma1 + r.attempts_gamma0 for r in rows) == 60
 
 
 def test_goals_matter_to_the_trained_network(data, trained) -> None:
@@ -130,7 +129,9 @@ def test_goals_matter_to_the_trained_network(data, trained) -> None:
 def test_run_directory_holds_checkpoints_metrics_plot_and_logs(trained) -> None:
     _, result = trained
     out = result.out_dir
-    with open(out / "metrics.csv") as f:
+    epoch, val_accuracy = artifacts.read_metrics(out)
+    assert list(epoch) == list(range(1, 11)) and result.best_heldout_accuracy == val_accuracy.max()
+    with open(artifacts.METRICS.at(out)) as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["epoch", "train_loss", "val_loss", "val_accuracy"]
     assert [int(r["epoch"]) for r in rows] == list(range(1, 11))
@@ -340,8 +341,8 @@ def stage_context(tmp_path, train: Samples, test: Samples, **settings) -> StageC
     """The train stage's context over a label directory holding ``train`` and ``test``, on the CPU."""
     label = tmp_path / "label"
     label.mkdir()
-    train.save(label / TRAIN)
-    test.save(label / TEST)
+    artifacts.write_samples(label, "train", train)
+    artifacts.write_samples(label, "test", test)
     network = {"_target_": "graspal.networks.conv.ConvNet", "conv_layers": 1, "input_height": SIZE[0],
                "input_width": SIZE[1], "depth_min": 0.5, "depth_max": 1.5, "hidden": 64}
     cfg = OmegaConf.create({"seed": 0, "fabric": {"accelerator": "cpu", "precision": "32-true"}, "network": network})
@@ -354,11 +355,13 @@ def test_train_stage_names_its_metrics_and_warns_when_one_class_is_all_it_predic
     train = data["train"].subset(np.arange(400))
     train.y = np.where(train.trial < 4, 1, 0)  # 4 trials of γ = 1 in 80: the majority is all it learns
     headline = Train().run(stage_context(tmp_path, train, data["novel"], epochs=2))
-    summary = json.loads((tmp_path / "train" / "summary.json").read_text())
+    summary = json.loads(artifacts.TRAIN_SUMMARY.of_run(tmp_path).read_text())
+    read = artifacts.read_train_summary(tmp_path / "train")
+    assert read.network == "ConvNet" and read.warnings == tuple(summary["warnings"])  # no option named: the class
     assert list(headline)[:6] == ["heldout_training_object_accuracy", "heldout_majority_accuracy",
                                   "novel_object_accuracy_per_sample", "novel_majority_accuracy_per_sample",
                                   "novel_object_accuracy_per_trial", "novel_majority_accuracy_per_trial"]
-    assert summary["asymptote"] == headline["novel_object_accuracy_per_sample"]  # read by the query stage
+    assert read.asymptote == headline["novel_object_accuracy_per_sample"]  # 000 §V, the report's
     assert summary["novel_objects_per_trial"]["accuracy"] == headline["novel_object_accuracy_per_trial"]
     heldout = summary["heldout_training_objects"]
     assert heldout["predicted_gamma1"] == 0.0 and heldout["accuracy"] == heldout["majority_accuracy"]

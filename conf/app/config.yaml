@@ -1,4 +1,4 @@
-# graspal: collect → label → train → query → report.
+# graspal: collect → label → train → query → report, then any stage a plugin adds that is chosen.
 # The main job: `graspal +backend=pybullet motivator=hybrid` (backend is chosen with `+`).
 defaults:
   - graspal_schema
@@ -38,7 +38,7 @@ hydra:
     app_name: graspal
     header: |
       graspal — a robot learns, from its own labelled trials, which grasps a scene affords.
-      Stages: collect → label → train → query → report (choose with stages=[...]).
+      Stages: ${graspal_stages:} (choose with stages=[...]; they run in this order).
       Main job: graspal +backend=pybullet motivator=hybrid
       A report over runs or a sweep: graspal report DIR [DIR ...]
     footer: |

@@ -57,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
     from graspal.diagnostics.features import features
     from graspal.diagnostics.repeatability import agreement, replay_trials
     from graspal.recording import read_header, read_trials
-    from graspal.stages.collect import sources
+    from graspal.artifacts import read_sources
 
     for key in ("replays", "replay_trials"):
         schema.require(getattr(args, key) >= 0, f"--{key.replace('_', '-')}", getattr(args, key), "≥ 0")
@@ -65,7 +65,7 @@ def _run(args: argparse.Namespace) -> int:
                    (args.position_sd, args.yaw_sd), "non-negative deviations")
     if not (args.run / "collect").is_dir():
         raise InputError(f"{args.run}: no collect/ directory: expected a run with a finished collect stage")
-    shards = sources(args.run / "collect")
+    shards = read_sources(args.run / "collect")
     data = features(chain.from_iterable(read_trials(s) for s in shards), _extents)
     out = args.out or args.run / "learnability"
     out.mkdir(parents=True, exist_ok=True)

@@ -27,19 +27,17 @@ from typing import Callable
 import numpy as np
 import torch
 
+from graspal.artifacts import CurveRow, write_curve
 from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.networks.base import GraspNetwork
 from graspal.pool import Pool
 from graspal.query.config import QueryConfig
-from graspal.query.curve import CurveRow, write_curve
 from graspal.query.pool import initial_labelled
 from graspal.query.sources import PoolSource, Source
 from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update
 from graspal.samples import Samples
 from graspal.training.predict import accuracy
-
-CURVE = "curve.csv"
 
 Accuracy = Callable[[GraspNetwork, Pool], float]  # novel-object test accuracy of the network
 
@@ -138,7 +136,7 @@ def run_episode(
                     "update": update_generator.get_state()},
             "curve": [row.as_dict() for row in curve],
         })
-        write_curve(directory / CURVE, curve)
+        write_curve(directory, curve)
         if on_row is not None:
             on_row(curve[-1])
 
@@ -159,7 +157,7 @@ def run_episode(
         generator.set_state(state["rng"]["motivator"])
         update_generator.set_state(state["rng"]["update"])
         curve = [CurveRow(**row) for row in state["curve"]]
-        write_curve(directory / CURVE, curve)
+        write_curve(directory, curve)
 
     unlabelled = np.ones(len(pool), dtype=bool)
     unlabelled[labelled] = False

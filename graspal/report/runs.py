@@ -1,46 +1,36 @@
-"""Read recorded runs (Hydra job dirs) for the report: query curves (000) and training records (001)."""
+"""Read recorded runs for the report: query curves (000) and training records (001).
+
+Every fact comes from the stage that made it, through graspal.artifacts: the curve and the motivator
+from the query stage, the asymptote from the train stage the query was run beside (its manifest
+input), the networks' records from the train stage. What the command line chose and overrode is in
+each stage's record in the manifest (graspal.rundir).
+"""
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
-from omegaconf import OmegaConf
 
+from graspal import artifacts
+from graspal.artifacts import CURVE, METRICS, NOVEL_OBJECTS, ArtifactError, ObjectRow
+from graspal.errors import InputError
 from graspal.evaluation.curves import SECONDS, LearningCurve
-from graspal.query.curve import COLUMNS
-from graspal.training.evaluate import CSV_COLUMNS
-from graspal.training.fit import METRICS_COLUMNS
-
-CURVE = "query/curve.csv"
-SUMMARY = "query/summary.json"
-METRICS = "train/metrics.csv"
-NOVEL = "train/novel_objects.csv"
-TRAIN_SUMMARY = "train/summary.json"
-TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")  # its blocks
-CURVE_COLUMNS = COLUMNS  # as the query stage writes them (graspal.query.curve)
-NOVEL_COLUMNS = CSV_COLUMNS  # as the train stage writes them (graspal.training.evaluate)
-TOTAL = "Total"  # the train stage's last row; the report adds its own totals
-
-
-class RunError(ValueError):
-    """A run file is missing, malformed or out of range; the message names the file."""
+from graspal.rundir import RunDir, StageRecord
 
 
 @dataclass(frozen=True)
 class Job:
-    """What a Hydra job dir says about itself (``.hydra/config.yaml``, ``.hydra/hydra.yaml``)."""
+    """What a run says about the stage the report reads of it."""
 
     path: Path
-    motivator: str | None  # hydra.runtime.choices.motivator (else the _target_'s class name), with the
-    # job's own motivator.* overrides, e.g. "ee lookahead=head", so that a sweep over an option compares them
-    network: str | None  # hydra.runtime.choices.network, else the _target_'s class name, with the job's own
-    # train.* overrides, e.g. "conv3 trials=300", so that a sweep over the training set's size compares them
+    motivator: str | None  # the motivator option (else its class's name), with the job's own motivator.*
+    # overrides, e.g. "ee lookahead=head", so that a sweep over an option compares them
+    network: str | None  # the network option (else its class's name), with the job's own train.* overrides,
+    # e.g. "conv3 trials=300", so that a sweep over the training set's size compares them
     seed: int | None
 
 
@@ -50,19 +40,7 @@ class QueryRun:
 
     job: Job
     curve: LearningCurve
-    asymptote: float | None  # query/summary.json "asymptote": accuracy with the whole training set
-
-
-@dataclass(frozen=True)
-class NovelObject:
-    """One row of 001 Table I: correct predictions per controller outcome on one novel object."""
-
-    name: str
-    converged_correct: int
-    converged_attempts: int
-    quiescent_correct: int
-    quiescent_attempts: int
-    expected: str = ""  # "graspable" or why not, as the backend stated it; "" unknown
+    asymptote: float | None  # the asymptote of the train stage the episode ran beside (000 §V), if any
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -72,7 +50,7 @@ class TrainRun:
     job: Job
     epoch: np.ndarray  # (E,) int
     val_accuracy: np.ndarray  # (E,) float: accuracy on the held-out training-object trials, per sample
-    novel_objects: tuple[NovelObject, ...] | None
+    novel_objects: tuple[ObjectRow, ...] | None
     scores: dict[str, tuple[float, float]] | None = None  # train/summary.json: block -> (accuracy, majority's)
     warnings: tuple[str, ...] = ()  # train/summary.json "warnings": e.g. a network that learned nothing
 
@@ -101,12 +79,12 @@ def _natural(path: Path) -> tuple[tuple[int, int | str], ...]:
 
 
 def expand_multirun(path: Path) -> list[Path]:
-    """Job dirs under ``path``: itself if it holds ``.hydra/``, else every such directory below it.
+    """Job dirs under ``path``: itself if it holds ``.hydra/`` or a manifest, else every such directory below it.
 
     Sorted naturally (``2`` before ``10``); a job dir's own subdirectories are not searched.
     """
     path = Path(path)
-    if (path / ".hydra").is_dir():
+    if (path / ".hydra").is_dir() or RunDir(path).exists():
         return [path]
     if not path.is_dir():
         return []
@@ -115,21 +93,11 @@ def expand_multirun(path: Path) -> list[Path]:
     return sorted(jobs, key=lambda p: _natural(p.relative_to(path)))
 
 
-def _choice(config: Any, choices: Any, group: str) -> str | None:
-    chosen = OmegaConf.select(choices, group, default=None) if choices is not None else None
-    if isinstance(chosen, str):
-        return chosen
-    target = OmegaConf.select(config, f"{group}._target_", default=None)
-    return target.rsplit(".", 1)[-1] if isinstance(target, str) else None
-
-
-def _option_overrides(config: Any, runtime: Any, group: str) -> list[str]:
-    """The job's command-line overrides of ``group``'s options as ``key=value`` (the value it ran with) or
+def _option_overrides(record: StageRecord, group: str) -> list[str]:
+    """The run's command-line overrides of ``group``'s options as ``key=value`` (the value it ran with) or
     ``~key`` (deleted), sorted by key, one per key: what tells the jobs of a sweep over an option apart."""
-    task = OmegaConf.select(runtime, "hydra.overrides.task", default=None) if runtime is not None else None
     prefix, deleted, keys = f"{group}.", set(), set()
-    for override in task or []:
-        text = str(override)
+    for text in record.overrides:
         bare = text.lstrip("+~")
         if bare.startswith(prefix):
             key = bare[len(prefix):].split("=", 1)[0]
@@ -140,149 +108,51 @@ def _option_overrides(config: Any, runtime: Any, group: str) -> list[str]:
                 deleted.discard(key)
 
     def shown(key: str) -> str:
-        value = OmegaConf.select(config, prefix + key, default=None)
-        value = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
+        value: object = record.config.get(group)
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
         return f"{key}={value if isinstance(value, str) else json.dumps(value)}".replace("|", "/")  # "|": tables
 
     return [f"~{key}" if key in deleted else shown(key) for key in sorted(keys)]
 
 
-def read_job(path: Path) -> Job:
-    """Motivator, network and seed of a Hydra job dir."""
-    config_path = path / ".hydra" / "config.yaml"
-    hydra_path = path / ".hydra" / "hydra.yaml"
-    if not config_path.is_file():
-        raise RunError(f"{config_path}: missing; expected a Hydra job dir")
+def _record(path: Path, stage: str) -> StageRecord:
+    record = RunDir(path).done(stage)
+    if record is None:
+        raise ArtifactError(f"{path}: no finished {stage!r} stage in its manifest; expected a graspal run")
+    return record
+
+
+def _seed(path: Path, record: StageRecord) -> int:
+    seed = record.config.get("seed")
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ArtifactError(f"{path}: the {record.config.get('seed')!r} seed of its manifest; expected an integer")
+    return seed
+
+
+def _load_train(path: Path) -> TrainRun:
+    record = _record(path, "train")
+    summary = artifacts.read_train_summary(path / "train")
+    network = " ".join([summary.network, *_option_overrides(record, "train")])
+    epoch, acc = artifacts.read_metrics(path / "train")
+    novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
+    return TrainRun(Job(path, None, network, _seed(path, record)), epoch, acc, novel, summary.scores,
+                    summary.warnings)
+
+
+def _load_query(path: Path) -> QueryRun:
+    record = _record(path, "query")
+    summary = artifacts.read_query_summary(path / "query")
+    motivator = " ".join([summary.motivator, *_option_overrides(record, "motivator")])
+    rows = artifacts.read_curve(path / "query")
     try:
-        config = OmegaConf.load(config_path)
-        runtime = OmegaConf.load(hydra_path) if hydra_path.is_file() else None
-        choices = OmegaConf.select(runtime, "hydra.runtime.choices") if runtime is not None else None
-        motivator, network = _choice(config, choices, "motivator"), _choice(config, choices, "network")
-        if motivator is not None:
-            motivator = " ".join([motivator, *_option_overrides(config, runtime, "motivator")])
-        if network is not None:  # a sweep over a training option (train.trials=150,300) compares its values
-            network = " ".join([network, *_option_overrides(config, runtime, "train")])
-        seed = OmegaConf.select(config, "seed", default=None)
-    except Exception as err:  # yaml and omegaconf raise many types; any of them means unreadable
-        raise RunError(f"{path / '.hydra'}: unreadable config ({err})") from None
-    if seed is not None and not isinstance(seed, int):
-        raise RunError(f"{config_path}: seed={seed!r}: expected an integer")
-    return Job(path, motivator, network, seed)
-
-
-def _rows(path: Path, columns: tuple[str, ...]) -> list[dict[str, str]]:
-    with path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in columns if c not in (reader.fieldnames or [])]
-        if missing:
-            raise RunError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(columns)}")
-        return list(reader)
-
-
-def _number(path: Path, row: int, column: str, text: str, blank: float | None = None) -> float:
-    if text.strip() == "" and blank is not None:
-        return blank
-    try:
-        value = float(text)
-    except ValueError:
-        raise RunError(f"{path}: row {row}, column {column}={text!r}: expected a number") from None
-    if not math.isfinite(value):
-        raise RunError(f"{path}: row {row}, column {column}={text!r}: expected a finite number")
-    return value
-
-
-def _count(path: Path, row: int, column: str, text: str) -> int:
-    value = _number(path, row, column, text)
-    if value != int(value) or value < 0:
-        raise RunError(f"{path}: row {row}, column {column}={text!r}: expected a count >= 0")
-    return int(value)
-
-
-def read_curve(path: Path) -> LearningCurve:
-    """``query/curve.csv``: rows for queries 0..Q (times of query 0 may be blank)."""
-    rows = _rows(path, CURVE_COLUMNS)
-    if not rows:
-        raise RunError(f"{path}: no rows; expected query 0 at least")
-    values = {c: [] for c in ("accuracy", *SECONDS)}
-    for i, row in enumerate(rows, start=1):
-        if _number(path, i, "query", row["query"]) != i - 1:
-            raise RunError(f"{path}: row {i}, query={row['query']!r}: expected {i - 1} (queries 0, 1, 2, ...)")
-        for c in values:
-            values[c].append(_number(path, i, c, row[c], blank=0.0 if i == 1 and c != "accuracy" else None))
-    try:
-        return LearningCurve(**{c: np.array(v) for c, v in values.items()})
+        curve = LearningCurve(np.array([r.accuracy for r in rows]),
+                              *(np.array([getattr(r, s) for r in rows]) for s in SECONDS))
     except ValueError as err:
-        raise RunError(f"{path}: {err}") from None
-
-
-def read_asymptote(path: Path) -> float | None:
-    """Optional ``asymptote`` of ``query/summary.json`` (000 §V: accuracy with the whole training set)."""
-    if not path.is_file():
-        return None
-    try:
-        value = json.loads(path.read_text()).get("asymptote")
-    except (ValueError, AttributeError) as err:
-        raise RunError(f"{path}: expected a JSON object ({err})") from None
-    if value is None:
-        return None
-    if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-        raise RunError(f"{path}: asymptote={value!r}: expected an accuracy in [0, 1]")
-    return float(value)
-
-
-def read_metrics(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """``train/metrics.csv``: (epoch, val_accuracy)."""
-    rows = _rows(path, METRICS_COLUMNS)
-    if not rows:
-        raise RunError(f"{path}: no rows; expected one per epoch")
-    epoch = np.array([_count(path, i, "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
-    acc = np.array([_number(path, i, "val_accuracy", r["val_accuracy"]) for i, r in enumerate(rows, start=1)])
-    if np.any(np.diff(epoch) <= 0):
-        raise RunError(f"{path}: epoch must increase row by row")
-    if acc.min() < 0.0 or acc.max() > 1.0:
-        raise RunError(f"{path}: val_accuracy must lie in [0, 1]")
-    return epoch, acc
-
-
-def read_novel_objects(path: Path) -> tuple[NovelObject, ...]:
-    """``train/novel_objects.csv``: 001 Table I's counts per target object."""
-    out = []
-    for i, r in enumerate(_rows(path, NOVEL_COLUMNS), start=1):
-        counts = [_count(path, i, c, r[c]) for c in NOVEL_COLUMNS[1:5]]
-        if counts[0] > counts[1] or counts[2] > counts[3]:
-            raise RunError(f"{path}: row {i}: more correct predictions than attempts")
-        if r["target"] != TOTAL:
-            out.append(NovelObject(r["target"], *counts, r["expected"]))
-    return tuple(out)
-
-
-def read_train_summary(path: Path) -> tuple[dict[str, tuple[float, float]] | None, tuple[str, ...]]:
-    """Optional ``train/summary.json``: (accuracy, majority-class accuracy) per block of TRAIN_SCORES, and
-    the warnings; (None, ()) for a run without one or one written before those blocks existed."""
-    if not path.is_file():
-        return None, ()
-    try:
-        summary = json.loads(path.read_text())
-        scores = {k: (float(summary[k]["accuracy"]), float(summary[k]["majority_accuracy"])) for k in TRAIN_SCORES}
-    except KeyError:
-        return None, ()
-    except (ValueError, TypeError, AttributeError) as err:
-        raise RunError(f"{path}: expected the train stage's summary ({err})") from None
-    return scores, tuple(str(w) for w in summary.get("warnings", []))
-
-
-def _load_train(job: Job) -> TrainRun:
-    if job.network is None:
-        raise RunError(f"{job.path / '.hydra'}: no network (hydra.runtime.choices.network or network._target_)")
-    epoch, acc = read_metrics(job.path / METRICS)
-    novel = read_novel_objects(job.path / NOVEL) if (job.path / NOVEL).is_file() else None
-    return TrainRun(job, epoch, acc, novel, *read_train_summary(job.path / TRAIN_SUMMARY))
-
-
-def _load_query(job: Job) -> QueryRun:
-    if job.motivator is None:
-        raise RunError(f"{job.path / '.hydra'}: no motivator (hydra.runtime.choices.motivator or motivator._target_)")
-    return QueryRun(job, read_curve(job.path / CURVE), read_asymptote(job.path / SUMMARY))
+        raise ArtifactError(f"{CURVE.of_run(path)}: {err}") from None
+    train = record.inputs.get("train")
+    asymptote = artifacts.read_train_summary(Path(train)).asymptote if train else None
+    return QueryRun(Job(path, motivator, None, summary.seed), curve, asymptote)
 
 
 def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
@@ -295,30 +165,26 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     *failed*: a file that cannot be read, with the reason.
     """
     dirs = [Path(d) for d in run_dirs]
-    had = {(d.parent, name) for d in dirs for name in (CURVE, METRICS, NOVEL) if (d / name).is_file()}
+    files = (CURVE, METRICS, NOVEL_OBJECTS)
+    had = {(d.parent, a) for d in dirs for a in files if a.of_run(d).is_file()}
     problems: list[Problem] = []
     query: list[QueryRun] = []
     train: list[TrainRun] = []
     for d in dirs:
-        try:
-            job = read_job(d)
-        except RunError as err:
-            problems.append(Problem(d, "failed", str(err)))
-            continue
-        for name in (CURVE, METRICS, NOVEL):
-            expected = (d.parent, name) in had or (name != NOVEL and (d / name).parent.is_dir())
-            if expected and not (d / name).is_file():
-                problems.append(Problem(d, "missing", f"no {name}"))
-        for name, load, into in ((CURVE, _load_query, query), (METRICS, _load_train, train)):
-            if (d / name).is_file():
+        for a in files:
+            expected = (d.parent, a) in had or (a is not NOVEL_OBJECTS and a.of_run(d).parent.is_dir())
+            if expected and not a.of_run(d).is_file():
+                problems.append(Problem(d, "missing", f"no {a.stage}/{a.name}"))
+        for a, load, into in ((CURVE, _load_query, query), (METRICS, _load_train, train)):
+            if a.of_run(d).is_file():
                 try:
-                    into.append(load(job))
-                except RunError as err:
+                    into.append(load(d))
+                except InputError as err:
                     problems.append(Problem(d, "failed", str(err)))
     budget = max((r.curve.queries for r in query), default=None)
     complete = [r for r in query if r.curve.queries == budget]
     problems += [
-        Problem(r.job.path, "partial", f"{CURVE} has {r.curve.queries} of the sweep's {budget} queries")
+        Problem(r.job.path, "partial", f"{CURVE.stage}/{CURVE.name} has {r.curve.queries} of the sweep's {budget} queries")
         for r in query
         if r.curve.queries != budget
     ]

@@ -10,10 +10,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from graspal.artifacts import ObjectRow
 from graspal.evaluation.significance import RandomizationResult
 from graspal.evaluation.sweep import SettingResult, mean_std
 from graspal.report.document import Table
-from graspal.report.runs import NovelObject
 
 
 @dataclass
@@ -113,13 +113,13 @@ NOVEL_COLUMNS = ("network", "object", "expected", "converged_correct", "converge
                  "quiescent_attempts", "accuracy")
 
 
-def novel_objects(network: str, runs: int, objects: Sequence[NovelObject], into: Csv) -> Table:
+def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: Csv) -> Table:
     """001 Table I for one network: correct predictions over attempts per outcome, summed over runs."""
     totals: dict[str, list[int]] = {}
-    expected = {o.name: o.expected for o in objects}
+    expected = {o.target: o.expected for o in objects}
     for o in objects:
-        counts = totals.setdefault(o.name, [0, 0, 0, 0])
-        for i, v in enumerate((o.converged_correct, o.converged_attempts, o.quiescent_correct, o.quiescent_attempts)):
+        counts = totals.setdefault(o.target, [0, 0, 0, 0])
+        for i, v in enumerate((o.correct_gamma1, o.attempts_gamma1, o.correct_gamma0, o.attempts_gamma0)):
             counts[i] += v
     totals["Total"] = [sum(c[i] for c in totals.values()) for i in range(4)]
     shown = []

@@ -267,7 +267,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         for job in jobs:
             unique.setdefault(os.path.abspath(job), job)
         if not jobs:
-            reason = f"{d}: no .hydra/ in it or below it; expected a Hydra job or multirun dir"
+            reason = f"{d}: no manifest.json or .hydra/ in it or below it; expected a graspal run or multirun dir"
             strays.append(Problem(d, "failed", reason))
     dirs = list(unique.values())
     sweep = load_sweep(dirs)

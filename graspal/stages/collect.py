@@ -7,7 +7,6 @@ on the same directory keeps every finished trial and runs only the missing ones.
 
 from __future__ import annotations
 
-import json
 import logging
 import multiprocessing as mp
 import os
@@ -20,17 +19,29 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from graspal import schema
+from graspal import artifacts, schema
 from graspal.backends.base import LiveBackend, RecordedBackend
-from graspal.config import CollectConfig
-from graspal.orchestrator import StageContext
 from graspal.progress import progress
 from graspal.recording import ShardWriter, scan
+from graspal.schema import require
+from graspal.stage import Stage, StageContext
 from graspal.trial import trial_seed
 
 log = logging.getLogger(__name__)
-SOURCES = "sources.json"  # the shards later stages read, whether recorded here or adopted
-OBJECTS = "objects.json"  # target object -> "graspable" or why not, where the backend knows (object_notes)
+
+
+@dataclass
+class CollectConfig:
+    """collect: run trials on the backend and record them to MCAP (001 §II-C, 000 §IV-C)."""
+
+    trials: int = 60  # N trials in all (training scenes and novel-object scenes)
+    test_fraction: float = 0.25  # share of the N trials set on novel test objects (000: 127 of 512)
+    workers: int = 1  # K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)
+
+    def __post_init__(self) -> None:
+        require(self.trials > 0, "trials", self.trials, "a positive number of trials")
+        require(0.0 <= self.test_fraction < 1.0, "test_fraction", self.test_fraction, "a fraction in [0, 1)")
+        require(self.workers >= 0, "workers", self.workers, "a number of workers, or 0 for one per core")
 
 
 def trial_split(trial_id: int, test_fraction: float) -> str:
@@ -76,30 +87,29 @@ def run_worker(plan: WorkerPlan, done: Any) -> int:
     return ran
 
 
-class Collect:
+class Collect(Stage):
     """The collect stage."""
 
     name = "collect"
     sections = ("seed", "backend", "controller", "collect")
-    inputs = ()
     needs_backend = True
     Config = CollectConfig
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
         backend = ctx.plugin("backend")
         if isinstance(backend, RecordedBackend):
-            files = [str(f) for f in backend.trial_files()]
-            (ctx.out / SOURCES).write_text(json.dumps(files, indent=1))
+            files = backend.trial_files()
+            artifacts.write_sources(ctx.out, files)
             return {"shards": len(files), "recorded": True}
         if not isinstance(backend, LiveBackend):
             raise schema.ConfigError(f"backend._target_={ctx.cfg.backend._target_!r}: neither a live nor a recorded backend")
         notes = getattr(backend, "object_notes", None)  # optional: the designer's expectation per object
         if notes is not None:
-            (ctx.out / OBJECTS).write_text(json.dumps(notes(), indent=1, sort_keys=True))
+            artifacts.write_objects(ctx.out, notes())
         return self._collect(ctx, ctx.settings, backend.max_workers)
 
     def _collect(self, ctx: StageContext, settings: CollectConfig, max_workers: int) -> dict[str, Any]:
-        schema.require(settings.workers <= max_workers, "collect.workers", settings.workers,
+        require(settings.workers <= max_workers, "collect.workers", settings.workers,
                        f"at most {max_workers} for backend {ctx.cfg.backend._target_}")
         k = settings.workers or min(os.cpu_count() or 1, max_workers, settings.trials)
         cfg = OmegaConf.to_container(ctx.cfg, resolve=True)
@@ -125,8 +135,7 @@ class Collect:
                             pending.wait(0.2)
                         pending.get()  # re-raise a worker's error here
         seconds = time.perf_counter() - start
-        shards = [str(p.shard) for p in plans]
-        (ctx.out / SOURCES).write_text(json.dumps(shards, indent=1))
+        artifacts.write_sources(ctx.out, [p.shard for p in plans])
         ran = sum(outcomes.values())
         log.info("collect: %d trials, %d new in %.1f s, their outcomes %s", already + ran, ran, seconds, dict(outcomes))
         rate = round(ran / seconds, 3) if ran else 0.0
@@ -147,10 +156,3 @@ class _Tally:
 def _run_worker_star(args: tuple[WorkerPlan, Any]) -> int:
     return run_worker(*args)
 
-
-def sources(collect_dir: Path) -> list[Path]:
-    """The shards a collect stage recorded or adopted."""
-    path = collect_dir / SOURCES
-    if not path.exists():
-        raise schema.ConfigError(f"{path}: missing; {collect_dir} is not a finished collect stage")
-    return [Path(p) for p in json.loads(path.read_text())]

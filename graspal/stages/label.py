@@ -3,52 +3,61 @@ then build the dataset: training-object samples and novel-object test samples ke
 
 from __future__ import annotations
 
-import json
+from dataclasses import dataclass
 from itertools import chain
 from typing import Any
 
 import numpy as np
 
-from graspal.config import LabelConfig
+from graspal import artifacts
 from graspal.control.relabel import relabel
 from graspal.errors import InputError
 from graspal.labelling import build_dataset
-from graspal.orchestrator import StageContext
 from graspal.recording import read_trials
-from graspal.stages.collect import OBJECTS, sources
+from graspal.schema import require
+from graspal.stage import Stage, StageContext
 
-TRAIN, TEST, BALANCE = "train.npz", "test.npz", "balance.json"
+
+@dataclass
+class LabelConfig:
+    """label: re-derive γ from the traces (000 eq. 1, the controller's ε1, ε2) and build the dataset."""
+
+    train_frames: int = 20  # frames kept per training trial (000 §IV-C: 20)
+    test_frames: int = 10  # frames kept per novel-object test trial (000 §IV-C: 10)
+
+    def __post_init__(self) -> None:
+        require(self.train_frames > 0, "train_frames", self.train_frames, "a positive number of frames")
+        require(self.test_frames > 0, "test_frames", self.test_frames, "a positive number of frames")
 
 
-class Label:
+class Label(Stage):
     """The label stage."""
 
     name = "label"
+    after = ("collect",)
     sections = ("seed", "controller", "label")
     inputs = ("collect",)
-    needs_backend = False
     Config = LabelConfig
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
         settings: LabelConfig = ctx.settings
         controller = ctx.plugin("controller")
         eps1, eps2, settle_s = controller.eps1, controller.eps2, controller.settle_s
-        trials = chain.from_iterable(read_trials(f) for f in sources(ctx.inputs["collect"]))
+        trials = chain.from_iterable(read_trials(f) for f in artifacts.read_sources(ctx.inputs["collect"]))
         dataset = build_dataset(
             trials,
             {"train": settings.train_frames, "test": settings.test_frames},
             np.random.default_rng([int(ctx.cfg.seed), 1]),
             outcome=lambda trial: relabel(trial, eps1, eps2, settle_s),
         )
-        for split, file in (("train", TRAIN), ("test", TEST)):
+        for split in artifacts.SAMPLES:
             if split not in dataset.samples or len(dataset.samples[split]) == 0:
                 raise InputError(f"label: no labelled {split} trials in {ctx.inputs['collect']}; collect more trials")
-            dataset.samples[split].save(ctx.out / file)
-        notes = ctx.inputs["collect"] / OBJECTS
-        if notes.is_file():  # the designer's expectation per target, for the novel-object table
-            (ctx.out / OBJECTS).write_text(notes.read_text())
-        balance = dataset.balance()
-        (ctx.out / BALANCE).write_text(json.dumps(balance, indent=2, sort_keys=True))
+            artifacts.write_samples(ctx.out, split, dataset.samples[split])
+        notes = artifacts.read_objects(ctx.inputs["collect"])
+        if notes is not None:  # the designer's expectation per target, for the train stage's novel-object table
+            artifacts.write_objects(ctx.out, notes)
+        artifacts.write_balance(ctx.out, dataset.balance())
         train, test = dataset.samples["train"], dataset.samples["test"]
         return {
             "train_samples": len(train),

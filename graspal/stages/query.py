@@ -3,7 +3,6 @@ the network is updated, and the novel-object test accuracy is recorded after eve
 
 from __future__ import annotations
 
-import json
 from contextlib import ExitStack
 from typing import Any
 
@@ -11,18 +10,13 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from graspal import schema
-from graspal.orchestrator import StageContext
+from graspal import artifacts, schema
+from graspal.artifacts import CurveRow
 from graspal.progress import progress, show
-from graspal.query import CurveRow, QueryConfig, run_episode
+from graspal.query import QueryConfig, run_episode
 from graspal.query.sources import LiveSource
-from graspal.report.figures import episode_curve
-from graspal.samples import Samples
 from graspal.schema import require
-from graspal.stages.label import TEST, TRAIN
-from graspal.stages.train import SUMMARY as TRAIN_SUMMARY
-
-SUMMARY = "summary.json"
+from graspal.stage import Stage, StageContext
 
 
 def is_live(cfg: DictConfig, settings: QueryConfig) -> bool:
@@ -33,14 +27,14 @@ def is_live(cfg: DictConfig, settings: QueryConfig) -> bool:
     return settings.mode == "live" or (settings.mode == "auto" and live_backend)
 
 
-class Query:
+class Query(Stage):
     """The query stage: pool-based (000 §IV-D) on recorded samples, or live on the robot."""
 
     name = "query"
+    after = ("train",)
     sections = ("seed", "fabric", "backend", "controller", "network", "motivator", "query")
     inputs = ("label",)
-    optional_inputs = ("train",)  # its asymptote goes into the summary when there is one
-    needs_backend = False
+    optional_inputs = ("train",)  # the train stage beside it: its asymptote is the curve's (000 §V), in the report
     Config = QueryConfig
 
     def check(self, cfg: DictConfig, settings: QueryConfig) -> None:
@@ -52,15 +46,16 @@ class Query:
         return self.sections if is_live(cfg, settings) else tuple(k for k in self.sections if k not in robot)
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
+        from graspal.report.figures import episode_curve  # matplotlib: loaded when the stage runs
+
         settings: QueryConfig = ctx.settings
-        train = Samples.load(ctx.inputs["label"] / TRAIN)
-        test = Samples.load(ctx.inputs["label"] / TEST)
+        train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", "test"))
         seed = int(ctx.cfg.seed)
         network = ctx.plugin("network", seed=seed).to(ctx.fabric.device)
         motivator = ctx.plugin("motivator")
         live = is_live(ctx.cfg, settings)
         queries = settings.budget - settings.initial_size
-        with progress(total=queries, desc=f"query ({ctx.cfg.motivator._target_.rsplit('.', 1)[-1]})",
+        with progress(total=queries, desc=f"query ({ctx.option('motivator')})",
                       unit="query") as bar, ExitStack() as stack:
 
             def on_row(row: CurveRow) -> None:
@@ -74,7 +69,7 @@ class Query:
                 backend.start(0)
                 stack.callback(backend.stop)
                 source = stack.enter_context(LiveSource(backend, ctx.plugin("controller"), seed, settings.subset_size,
-                                                        ctx.out / "trials.mcap", OmegaConf.to_yaml(ctx.cfg)))
+                                                        artifacts.QUERY_TRIALS.at(ctx.out), OmegaConf.to_yaml(ctx.cfg)))
             curve = run_episode(network, motivator, train, test, settings, seed, ctx.out,
                                 device=ctx.fabric.device, on_row=on_row, source=source)
         last = curve[-1]
@@ -84,7 +79,8 @@ class Query:
             return sum(values) / len(values) if values else 0.0
 
         summary = {
-            "motivator": ctx.cfg.motivator._target_,
+            "motivator": ctx.option("motivator"),
+            "motivator_target": ctx.cfg.motivator._target_,
             "seed": seed,
             "budget": settings.budget,
             "queries": len(curve) - 1,
@@ -97,9 +93,7 @@ class Query:
             "device": str(ctx.fabric.device),
             "mode": "live" if live else "pool",
         }
-        if "train" in ctx.inputs:  # 000 §V: accuracy with the whole training set labelled
-            summary["asymptote"] = json.loads((ctx.inputs["train"] / TRAIN_SUMMARY).read_text())["asymptote"]
-        (ctx.out / SUMMARY).write_text(json.dumps(summary, indent=2))
+        artifacts.write_query_summary(ctx.out, summary)
         (ctx.out / "curve.png").write_bytes(episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))
         return {k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s",
                                         "mean_update_s")}

@@ -2,26 +2,42 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from graspal.config import ReportConfig
-from graspal.orchestrator import StageContext
-from graspal.report import write_report
+from graspal.evaluation.significance import TESTS
+from graspal.schema import require
+from graspal.stage import Stage, StageContext
 
 
-class Report:
+@dataclass
+class ReportConfig:
+    """report: curves, ALC tables and significance of this run (or of a sweep with `graspal report`)."""
+
+    query_times: list[float] = field(default_factory=lambda: [30.0, 1.0])  # t of Q_t in seconds (000: 30, 1)
+    test: str = "unpaired"  # Table I's test: "unpaired" (000's randomization test) or "paired" (sign flips over seeds)
+    count_update: bool = False  # Q_t adds the network's update to CT (named Q_t+update; 000's Q_t does not)
+
+    def __post_init__(self) -> None:
+        for t in self.query_times:
+            require(t >= 0, "query_times", self.query_times, "non-negative seconds per query")
+        require(self.test in TESTS, "test", self.test, f"one of {', '.join(TESTS)}")
+
+
+class Report(Stage):
     """The report stage: a one-run report of whatever this run's query and train stages recorded."""
 
     name = "report"
+    after = ("query",)
     sections = ("report",)
-    inputs = ()
     optional_inputs = ("train", "query")  # a rerun after either changed writes the report anew
     derived = True  # made from the recorded runs alone: rewritten, never refused
-    needs_backend = False
     Config = ReportConfig
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
+        from graspal.report import write_report  # matplotlib: loaded when the stage runs
+
         settings: ReportConfig = ctx.settings
         runs = sorted({str(path.parent) for path in ctx.inputs.values()}) or [str(ctx.run.root)]
         path = write_report([Path(r) for r in runs], ctx.out, settings.query_times, test=settings.test,

@@ -6,7 +6,7 @@ the majority class):
 - held-out training-object accuracy: per sample, on the training trials held out for validation, at
   the best epoch (001 Fig. 9's validation accuracy);
 - novel-object accuracy per sample: every test frame alone; 000 §V calls it the asymptote of the
-  learning curves (kept as ``asymptote`` in summary.json, which the query stage reads);
+  learning curves (kept as ``asymptote`` in summary.json, which the report reads);
 - novel-object accuracy per trial: 001 Table I, K summed predictions per trial (001 §III).
 
 Where a network predicts one class for everything or is no better than the base rate (normalised error
@@ -16,53 +16,35 @@ Where a network predicts one class for everything or is no better than the base 
 from __future__ import annotations
 
 import dataclasses
-import json
-from pathlib import Path
 from typing import Any
 
-from graspal.errors import InputError
-from graspal.orchestrator import StageContext
+from graspal import artifacts
 from graspal.samples import Samples
-from graspal.stages.collect import OBJECTS
-from graspal.stages.label import TEST, TRAIN
+from graspal.stage import Stage, StageContext
 from graspal.training.checkpoint import load_weights
 from graspal.training.config import TrainConfig
 from graspal.training.data import first_trials, split_by_trial, subsample_frames
 from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
-from graspal.training.fit import fit
 from graspal.training.inputs import input_check
 from graspal.training.predict import predict_trials, probabilities
 
-SUMMARY = "summary.json"
 
-
-def _expected(path: Path) -> dict[str, str] | None:
-    """The label stage's copy of the backend's expectation per target object, when it has one."""
-    if not path.is_file():
-        return None
-    try:
-        notes = json.loads(path.read_text())
-    except ValueError as err:
-        raise InputError(f"{path}: not JSON ({err}); expected {{object: expected outcome}}") from None
-    if not isinstance(notes, dict) or not all(isinstance(v, str) for v in notes.values()):
-        raise InputError(f"{path}: expected a JSON object mapping object names to expected outcomes")
-    return notes
-
-
-class Train:
+class Train(Stage):
     """The train stage."""
 
     name = "train"
+    after = ("label",)
     sections = ("seed", "fabric", "network", "train")
     inputs = ("label",)
-    needs_backend = False
     Config = TrainConfig
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
+        from graspal.training.fit import fit  # Lightning: loaded when the stage runs, not by `graspal --help`
+
         settings: TrainConfig = ctx.settings
         seed = int(ctx.cfg.seed)
-        labelled = first_trials(Samples.load(ctx.inputs["label"] / TRAIN), settings.trials)
-        test = Samples.load(ctx.inputs["label"] / TEST)
+        labelled = first_trials(artifacts.read_samples(ctx.inputs["label"], "train"), settings.trials)
+        test = artifacts.read_samples(ctx.inputs["label"], "test")
         train, val = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
         inputs, warnings = input_check(network, train)
@@ -78,7 +60,7 @@ class Train:
             "novel_objects_per_sample": scores(test),
             "novel_objects_per_trial": write_novel_objects(
                 predict_trials(network, test, settings.predictions_per_trial, settings.eval_batch_size), ctx.out,
-                _expected(ctx.inputs["label"] / OBJECTS)),
+                artifacts.read_objects(ctx.inputs["label"])),
         }
         names = {"heldout_training_objects": "held-out training objects, per sample",
                  "novel_objects_per_sample": "novel objects, per sample",
@@ -86,14 +68,16 @@ class Train:
         warnings = [w for key, s in scored.items() if (w := learned_nothing(names[key], s))] + warnings
         heldout, sample, trial = scored.values()
         summary = {
+            "network": ctx.option("network"),
+            "network_target": ctx.cfg.network._target_,
             **result.summary(),
             **{key: dataclasses.asdict(s) for key, s in scored.items()},
             "predictions_per_trial": settings.predictions_per_trial,
-            "asymptote": sample.accuracy,  # 000 §V, read by the query stage: novel-object accuracy per sample
+            "asymptote": sample.accuracy,  # 000 §V, the report's: novel-object accuracy per sample
             "inputs": inputs,
             "warnings": warnings,
         }
-        (ctx.out / SUMMARY).write_text(json.dumps(summary, indent=2))
+        artifacts.write_train_summary(ctx.out, summary)
         return {
             "heldout_training_object_accuracy": heldout.accuracy,
             "heldout_majority_accuracy": heldout.majority_accuracy,

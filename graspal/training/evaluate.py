@@ -9,7 +9,7 @@ from typing import Mapping
 
 import numpy as np
 
-from graspal.training.files import write_csv, write_text
+from graspal.artifacts import ObjectRow, write_novel_objects as write_table, write_text
 from graspal.training.predict import TrialPredictions
 
 
@@ -68,22 +68,6 @@ def learned_nothing(what: str, scores: Scores) -> str | None:
     return None
 
 
-@dataclass(frozen=True)
-class ObjectRow:
-    """One row of 001 Table I: correct/attempts for each terminal state of the target object's trials."""
-
-    target: str
-    correct_gamma1: int
-    attempts_gamma1: int
-    correct_gamma0: int
-    attempts_gamma0: int
-    expected: str = ""  # the designer's expectation: "graspable" or why not ("too low", …); "" unknown
-
-    @property
-    def accuracy(self) -> float:
-        return (self.correct_gamma1 + self.correct_gamma0) / (self.attempts_gamma1 + self.attempts_gamma0)
-
-
 def object_table(trials: TrialPredictions, expected: Mapping[str, str] | None = None) -> list[ObjectRow]:
     """Rows per target object (sorted by name) and a last ``Total`` row, as 001 Table I; ``expected``
     gives each object's expected outcome where the backend states it (collect's objects.json)."""
@@ -126,14 +110,9 @@ def novel_objects_markdown(rows: list[ObjectRow], scores: Scores) -> str:
     return "\n".join(lines) + "\n"
 
 
-CSV_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0", "accuracy",
-               "expected")
-
-
 def write_novel_objects(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None) -> Scores:
-    """Write ``novel_objects.md`` and ``novel_objects.csv`` into ``out_dir``; return the trial-level scores."""
+    """Write ``novel_objects.md`` and the table's CSV into ``out_dir``; return the trial-level scores."""
     rows, scores = object_table(trials, expected), Scores.of(trials.y, trials.predicted)
     write_text(Path(out_dir) / "novel_objects.md", novel_objects_markdown(rows, scores))
-    write_csv(Path(out_dir) / "novel_objects.csv", CSV_COLUMNS,
-              [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
+    write_table(out_dir, rows)
     return scores

@@ -33,6 +33,7 @@ from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 from torch import nn
 from tqdm import tqdm
 
+from graspal.artifacts import write_json, write_metrics
 from graspal.errors import InputError
 from graspal.pool import Pool
 from graspal.progress import progress, show
@@ -40,11 +41,9 @@ from graspal.samples import Samples
 from graspal.training.checkpoint import differences, load_checkpoint, load_weights, network_record
 from graspal.training.config import TrainConfig
 from graspal.training.data import loader, subsample_frames
-from graspal.training.files import write_csv, write_json
 from graspal.training.module import GraspModule, balance_weights
 from graspal.training.plot import plot_val_accuracy
 
-METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy")
 RESUMABLE = ("epochs", "eval_batch_size", "log_every_n_steps", "checkpoint_every")  # may change on resume
 # Lightning's advice that does not apply here (data in memory; a resumed run reuses its directory),
 # and its own deprecated use of torch's pytree LeafSpec.
@@ -105,7 +104,7 @@ class Epochs(L.Callback):
         last = row["epoch"] == trainer.max_epochs or trainer.should_stop
         if last or row["epoch"] % self.config.checkpoint_every == 0:
             trainer.save_checkpoint(self.out_dir / "last.ckpt")
-            write_csv(self.out_dir / "metrics.csv", METRICS_COLUMNS, history)
+            write_metrics(self.out_dir, history)
         self.bar.update(len(history) - self.bar.n)
         show(self.bar, heldout_acc=float(row["val_accuracy"]))
 
@@ -174,7 +173,7 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
     else:
         history = _train(network, train, val, config, out_dir, seed, record, last if stored else None,
                          accelerator, precision)
-    write_csv(out_dir / "metrics.csv", METRICS_COLUMNS, history)
+    write_metrics(out_dir, history)
     name = record["network"]["signature"].get("architecture", record["network"]["target"])
     plot_val_accuracy({name: history}, out_dir / "val_accuracy.png")
     top = best_row(history)

@@ -1,1 +1,1 @@
-"""An example third-party graspal plugin: the `margin` motivator and the `pooled_mlp` network."""
+"""An example third-party graspal plugin: the `margin` motivator, the `pooled_mlp` network and the `export` stage."""

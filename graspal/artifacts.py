@@ -1,0 +1,374 @@
+"""Every file one stage hands to another, the report or a user: its place in the run, its writer and its reader.
+
+A run directory (the stage directories of an earlier run are read through ``from_run`` alike)::
+
+    manifest.json               graspal.rundir: what each stage finished, with its config and inputs
+    collect/sources.json        SOURCES: the MCAP shards of the trials, recorded here or adopted
+    collect/objects.json        OBJECTS: target object -> "graspable" or why not, where the backend says
+    label/train.npz, test.npz   SAMPLES: the training-object pool and the novel-object test set (000 §IV-C)
+    label/balance.json          BALANCE: γ = 1 and γ = 0 counts per split, of trials and of samples
+    label/objects.json          OBJECTS: the label stage's copy of collect's, for the train stage
+    train/summary.json          TRAIN_SUMMARY: accuracies beside their base rates, the asymptote (000 §V)
+    train/metrics.csv           METRICS: held-out training-object accuracy per epoch (001 Fig. 9)
+    train/novel_objects.csv     NOVEL_OBJECTS: 001 Table I's counts per target object
+    query/curve.csv             CURVE: test accuracy and measured times after each query (000 §IV-D)
+    query/summary.json          QUERY_SUMMARY: the episode's motivator, seed, mode and mean times
+    query/trials.mcap           QUERY_TRIALS: the trials a live episode executed
+
+Files only their writer reads back (train/*.ckpt, query/state.pt) and files only people read (figures,
+Markdown) are their writers' own. A reader refuses a missing, damaged or foreign file with one
+:class:`ArtifactError` line naming the file and what was expected; writers replace files atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import zipfile
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graspal.errors import InputError
+from graspal.samples import Samples
+
+
+class ArtifactError(InputError):
+    """A run file is missing, damaged or not what its stage writes; the message names the file."""
+
+
+@dataclass(frozen=True)
+class Artifact:
+    """One file of a stage's directory."""
+
+    stage: str  # the stage whose directory holds it
+    name: str  # its name there
+    what: str  # what it holds, for messages
+
+    def at(self, stage_dir: Path) -> Path:
+        """The file in ``stage_dir`` (this run's stage directory, or an earlier run's)."""
+        return Path(stage_dir) / self.name
+
+    def of_run(self, run: Path) -> Path:
+        """The file in the run directory ``run``."""
+        return Path(run) / self.stage / self.name
+
+    def existing(self, stage_dir: Path) -> Path:
+        """The file in ``stage_dir``, refused when it is not there."""
+        path = self.at(stage_dir)
+        if not path.is_file():
+            raise ArtifactError(f"{path}: missing; expected {self.what}")
+        return path
+
+
+SOURCES = Artifact("collect", "sources.json", "the collect stage's list of MCAP shards")
+OBJECTS = Artifact("collect", "objects.json", "a JSON object mapping target objects to expected outcomes")
+SAMPLES = {split: Artifact("label", f"{split}.npz", f"the label stage's {split} samples")
+           for split in ("train", "test")}
+BALANCE = Artifact("label", "balance.json", "the label stage's γ counts per split")
+TRAIN_SUMMARY = Artifact("train", "summary.json", "the train stage's summary")
+METRICS = Artifact("train", "metrics.csv", "the train stage's metrics, one row per epoch")
+NOVEL_OBJECTS = Artifact("train", "novel_objects.csv", "the train stage's counts per novel object (001 Table I)")
+CURVE = Artifact("query", "curve.csv", "the query stage's learning curve, one row per query")
+QUERY_SUMMARY = Artifact("query", "summary.json", "the query stage's summary")
+QUERY_TRIALS = Artifact("query", "trials.mcap", "the trials a live episode executed")
+ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, TRAIN_SUMMARY, METRICS, NOVEL_OBJECTS, CURVE, QUERY_SUMMARY,
+       QUERY_TRIALS)
+
+
+# --- writing whole files ------------------------------------------------------------------------------------
+
+def write_text(path: Path, text: str) -> Path:
+    """Write ``text`` through a temporary file and a rename, so a killed writer leaves no half file."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+    return path
+
+
+def write_json(path: Path, data: object) -> Path:
+    return write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def write_csv(path: Path, columns: Sequence[str], rows: Sequence[Mapping[str, object]]) -> Path:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(columns), lineterminator="\n", extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(rows)  # None as an empty field
+    return write_text(path, buf.getvalue())
+
+
+# --- checked reading ----------------------------------------------------------------------------------------
+
+def _json(artifact: Artifact, stage_dir: Path) -> Any:
+    path = artifact.existing(stage_dir)
+    try:
+        return json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ArtifactError(f"{path}: not JSON ({err}); expected {artifact.what}") from None
+
+
+def _json_object(artifact: Artifact, stage_dir: Path) -> dict[str, Any]:
+    data = _json(artifact, stage_dir)
+    if not isinstance(data, dict):
+        raise ArtifactError(f"{artifact.at(stage_dir)}: a JSON {type(data).__name__}; expected {artifact.what}")
+    return data
+
+
+def _rows(artifact: Artifact, stage_dir: Path, columns: Sequence[str]) -> list[dict[str, str]]:
+    path = artifact.existing(stage_dir)
+    try:
+        with path.open(newline="") as f:
+            reader = csv.DictReader(f)
+            missing = [c for c in columns if c not in (reader.fieldnames or [])]
+            if missing:
+                raise ArtifactError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(columns)}")
+            rows = list(reader)
+    except (UnicodeDecodeError, csv.Error) as err:
+        raise ArtifactError(f"{path}: not CSV ({err}); expected {artifact.what}") from None
+    if not rows:
+        raise ArtifactError(f"{path}: no rows; expected {artifact.what}")
+    return rows
+
+
+def _number(path: Path, row: int, column: str, text: str | None) -> float:
+    try:
+        value = float(text or "")
+    except ValueError:
+        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a number") from None
+    if not math.isfinite(value):
+        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a finite number")
+    return value
+
+
+def _count(path: Path, row: int, column: str, text: str | None) -> int:
+    value = _number(path, row, column, text)
+    if value != int(value) or value < 0:
+        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a count >= 0")
+    return int(value)
+
+
+def _fraction(path: Path, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+        raise ArtifactError(f"{path}: {key}={value!r}: expected an accuracy in [0, 1]")
+    return float(value)
+
+
+# --- collect ------------------------------------------------------------------------------------------------
+
+def write_sources(collect_dir: Path, shards: Sequence[Path]) -> None:
+    write_text(SOURCES.at(collect_dir), json.dumps([str(s) for s in shards], indent=1))
+
+
+def read_sources(collect_dir: Path) -> list[Path]:
+    """The shards a collect stage recorded or adopted."""
+    data = _json(SOURCES, collect_dir)
+    if not isinstance(data, list) or not all(isinstance(p, str) for p in data):
+        raise ArtifactError(f"{SOURCES.at(collect_dir)}: expected a JSON list of shard paths")
+    return [Path(p) for p in data]
+
+
+def write_objects(stage_dir: Path, notes: Mapping[str, str]) -> None:
+    write_text(OBJECTS.at(stage_dir), json.dumps(dict(notes), indent=1, sort_keys=True))
+
+
+def read_objects(stage_dir: Path) -> dict[str, str] | None:
+    """The backend's expectation per target object, None where the stage recorded none."""
+    if not OBJECTS.at(stage_dir).is_file():
+        return None
+    notes = _json_object(OBJECTS, stage_dir)
+    if not all(isinstance(v, str) for v in notes.values()):
+        raise ArtifactError(f"{OBJECTS.at(stage_dir)}: expected {OBJECTS.what}")
+    return notes
+
+
+# --- label --------------------------------------------------------------------------------------------------
+
+def write_samples(label_dir: Path, split: str, samples: Samples) -> None:
+    samples.save(SAMPLES[split].at(label_dir))
+
+
+def read_samples(label_dir: Path, split: str) -> Samples:
+    """The label stage's ``split`` samples ("train": the pool, "test": the novel objects)."""
+    path = SAMPLES[split].existing(label_dir)
+    try:
+        return Samples.load(path)
+    except (ValueError, OSError, zipfile.BadZipFile) as err:
+        raise ArtifactError(f"{path}: {str(err).removeprefix(f'{path}: ')}; expected {SAMPLES[split].what}") from None
+
+
+def write_balance(label_dir: Path, balance: Mapping[str, Any]) -> None:
+    write_json(BALANCE.at(label_dir), balance)
+
+
+def read_balance(label_dir: Path) -> dict[str, Any]:
+    """γ counts per split: ``{"splits": {split: {"trials": {"0": n, "1": n}, …}}, …}``."""
+    balance = _json_object(BALANCE, label_dir)
+    if not isinstance(balance.get("splits"), dict):
+        raise ArtifactError(f"{BALANCE.at(label_dir)}: no 'splits'; expected {BALANCE.what}")
+    return balance
+
+
+# --- train --------------------------------------------------------------------------------------------------
+
+TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")  # its blocks
+
+
+@dataclass(frozen=True)
+class TrainSummary:
+    """What the report reads of train/summary.json."""
+
+    network: str  # the network option ("conv3"), else its class's name
+    scores: dict[str, tuple[float, float]]  # block of TRAIN_SCORES -> (accuracy, majority-class accuracy)
+    asymptote: float  # 000 §V: novel-object accuracy per sample with the whole training set labelled
+    warnings: tuple[str, ...]  # e.g. a network that learned nothing
+
+
+def write_train_summary(train_dir: Path, summary: Mapping[str, Any]) -> None:
+    write_json(TRAIN_SUMMARY.at(train_dir), summary)
+
+
+def read_train_summary(train_dir: Path) -> TrainSummary:
+    path, summary = TRAIN_SUMMARY.at(train_dir), _json_object(TRAIN_SUMMARY, train_dir)
+    try:
+        scores = {k: (_fraction(path, f"{k}.accuracy", summary[k]["accuracy"]),
+                      _fraction(path, f"{k}.majority_accuracy", summary[k]["majority_accuracy"]))
+                  for k in TRAIN_SCORES}
+        network, warnings = summary["network"], summary["warnings"]
+    except (KeyError, TypeError) as err:
+        raise ArtifactError(f"{path}: no {err}; expected {TRAIN_SUMMARY.what}") from None
+    if not isinstance(network, str) or not isinstance(warnings, list):
+        raise ArtifactError(f"{path}: network={network!r}, warnings={warnings!r}; expected a name and a list")
+    return TrainSummary(network, scores, _fraction(path, "asymptote", summary.get("asymptote")),
+                        tuple(str(w) for w in warnings))
+
+
+METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy")  # epoch counted from 1
+
+
+def write_metrics(train_dir: Path, history: Sequence[Mapping[str, object]]) -> None:
+    write_csv(METRICS.at(train_dir), METRICS_COLUMNS, history)
+
+
+def read_metrics(train_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(epoch, val_accuracy): the held-out training-object accuracy per epoch."""
+    path, rows = METRICS.at(train_dir), _rows(METRICS, train_dir, METRICS_COLUMNS)
+    epoch = np.array([_count(path, i, "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
+    acc = np.array([_number(path, i, "val_accuracy", r["val_accuracy"]) for i, r in enumerate(rows, start=1)])
+    if np.any(np.diff(epoch) <= 0):
+        raise ArtifactError(f"{path}: epoch must increase row by row")
+    if acc.min() < 0.0 or acc.max() > 1.0:
+        raise ArtifactError(f"{path}: val_accuracy must lie in [0, 1]")
+    return epoch, acc
+
+
+@dataclass(frozen=True)
+class ObjectRow:
+    """One row of 001 Table I: correct/attempts for each terminal state of the target object's trials."""
+
+    target: str
+    correct_gamma1: int
+    attempts_gamma1: int
+    correct_gamma0: int
+    attempts_gamma0: int
+    expected: str = ""  # the designer's expectation: "graspable" or why not ("too low", …); "" unknown
+
+    @property
+    def accuracy(self) -> float:
+        return (self.correct_gamma1 + self.correct_gamma0) / (self.attempts_gamma1 + self.attempts_gamma0)
+
+
+TOTAL = "Total"  # the target of the table's last row, over every object
+NOVEL_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0", "accuracy",
+                 "expected")
+
+
+def write_novel_objects(train_dir: Path, rows: Sequence[ObjectRow]) -> None:
+    write_csv(NOVEL_OBJECTS.at(train_dir), NOVEL_COLUMNS, [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
+
+
+def read_novel_objects(train_dir: Path) -> tuple[ObjectRow, ...]:
+    """001 Table I's rows per target object, without the Total row."""
+    path, out = NOVEL_OBJECTS.at(train_dir), []
+    for i, r in enumerate(_rows(NOVEL_OBJECTS, train_dir, NOVEL_COLUMNS), start=1):
+        counts = [_count(path, i, c, r[c]) for c in NOVEL_COLUMNS[1:5]]
+        if counts[0] > counts[1] or counts[2] > counts[3]:
+            raise ArtifactError(f"{path}: row {i}: more correct predictions than attempts")
+        if r["target"] != TOTAL:
+            out.append(ObjectRow(r["target"], *counts, r["expected"] or ""))
+    return tuple(out)
+
+
+# --- query --------------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CurveRow:
+    """Test accuracy after a query, with the query's measured times (time.perf_counter, seconds)."""
+
+    query: int  # 0: the network trained on the initial L, before any query
+    labelled: int  # |L| after this query
+    accuracy: float  # novel-object test accuracy of the updated network
+    selection_s: float  # the motivator's scoring of U_s and argmax: 000's CT (Table II); 0 for query 0
+    robot_s: float  # drawing U_s and U_e and answering x* (live: the new scene's set-up and rendering, the
+    # goals' sampling, the trial's execution and recording: the robot's time); 0 for query 0
+    update_s: float  # the update after the query (query 0: the training on the initial L)
+    index: int | None  # training-pool row of x*; None for query 0 and for a live trial without a label
+    label: int | None  # its recorded label γ; None where index is
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+CURVE_COLUMNS = tuple(f.name for f in fields(CurveRow))
+CURVE_SECONDS = ("selection_s", "robot_s", "update_s")
+
+
+def write_curve(query_dir: Path, rows: Sequence[CurveRow]) -> None:
+    """The curve as CSV with CURVE_COLUMNS (empty index and label where there are none)."""
+    write_csv(CURVE.at(query_dir), CURVE_COLUMNS, [row.as_dict() for row in rows])
+
+
+def read_curve(query_dir: Path) -> list[CurveRow]:
+    """Rows for queries 0..Q, each checked: numbered in order, |L| and times counts, accuracy in [0, 1]."""
+    path, out = CURVE.at(query_dir), []
+    for i, r in enumerate(_rows(CURVE, query_dir, CURVE_COLUMNS), start=1):
+        query, labelled = _count(path, i, "query", r["query"]), _count(path, i, "labelled", r["labelled"])
+        if query != i - 1:
+            raise ArtifactError(f"{path}: row {i}, query={r['query']!r}: expected {i - 1} (queries 0, 1, 2, ...)")
+        accuracy = _number(path, i, "accuracy", r["accuracy"])
+        if not 0.0 <= accuracy <= 1.0:
+            raise ArtifactError(f"{path}: row {i}, accuracy={r['accuracy']!r}: expected an accuracy in [0, 1]")
+        seconds = [_number(path, i, c, r[c]) for c in CURVE_SECONDS]
+        if min(seconds) < 0.0:
+            raise ArtifactError(f"{path}: row {i}: a negative time; expected seconds >= 0")
+        index, label = (None if r[c] in ("", None) else _count(path, i, c, r[c]) for c in ("index", "label"))
+        out.append(CurveRow(query, labelled, accuracy, *seconds, index, label))
+    return out
+
+
+@dataclass(frozen=True)
+class QuerySummary:
+    """What the report reads of query/summary.json."""
+
+    motivator: str  # the motivator option ("ee"), else its class's name
+    seed: int
+    queries: int
+
+
+def write_query_summary(query_dir: Path, summary: Mapping[str, Any]) -> None:
+    write_json(QUERY_SUMMARY.at(query_dir), summary)
+
+
+def read_query_summary(query_dir: Path) -> QuerySummary:
+    path, summary = QUERY_SUMMARY.at(query_dir), _json_object(QUERY_SUMMARY, query_dir)
+    values = {k: summary.get(k) for k in ("motivator", "seed", "queries")}
+    if not isinstance(values["motivator"], str) or not all(
+            isinstance(values[k], int) and not isinstance(values[k], bool) for k in ("seed", "queries")):
+        raise ArtifactError(f"{path}: {values}: expected a motivator's name, an integer seed and a count of queries")
+    return QuerySummary(**values)
