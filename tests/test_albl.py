@@ -25,7 +25,8 @@ from graspal.motivators.albl import ActiveLearningByLearning
 from graspal.motivators.bandit import Exp3
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.pool import Pool
-from graspal.query import COLUMNS, CurveRow, read_curve, run_episode
+from graspal.artifacts import CURVE_COLUMNS as COLUMNS, CurveRow, read_curve
+from graspal.query import run_episode
 from graspal.errors import ConfigError
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}
@@ -39,7 +40,7 @@ def albl(**options) -> ActiveLearningByLearning:
 
 
 def arms(directory: Path) -> list[str]:
-    return [r.notes.get("arm", "") for r in read_curve(directory / "curve.csv")]
+    return [r.notes.get("arm", "") for r in read_curve(directory)]
 
 
 # --- the bandit -------------------------------------------------------------------------------
@@ -118,7 +119,7 @@ def test_the_arm_column_lands_in_curve_csv_and_only_for_albl(tmp_path: Path) -> 
     header, *lines = (tmp_path / "albl" / "curve.csv").read_text().splitlines()
     assert header.split(",") == [*COLUMNS, "arm"]
     assert lines[0].endswith(",") and all(line.split(",")[-1] in motivator.names for line in lines[1:])
-    assert read_curve(tmp_path / "albl" / "curve.csv") == rows
+    assert read_curve(tmp_path / "albl") == rows
     assert [r.notes for r in rows] == [{}] + [{"arm": a} for a in arms(tmp_path / "albl")[1:]]
     probs = motivator.bandit.probabilities()
     assert float(probs.sum()) == pytest.approx(1.0, abs=1e-12) and float(probs.min()) >= 0.05
@@ -205,7 +206,7 @@ def kill_after(directory: Path, rows: int) -> None:
 def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_path: Path) -> None:
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     kill_after(killed, 3)
-    first = read_curve(killed / "curve.csv")
+    first = read_curve(killed)
     assert 4 <= len(first) < 20
     kill_after(killed, len(first) + 5)
     finish, uninterrupted = launch(killed), launch(whole)
@@ -214,7 +215,7 @@ def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_pat
     def strip(rows: list[CurveRow]) -> list[tuple]:
         return [(r.query, r.labelled, r.accuracy, r.index, r.label, r.notes) for r in rows]
 
-    resumed, reference = read_curve(killed / "curve.csv"), read_curve(whole / "curve.csv")
+    resumed, reference = read_curve(killed), read_curve(whole)
     assert len(reference) == 25 and strip(resumed) == strip(reference)
     assert len(set(arms(whole)[1:])) > 1
     a, b = (torch.load(d / "state.pt", weights_only=True) for d in (killed, whole))

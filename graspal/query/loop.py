@@ -28,19 +28,17 @@ from typing import Callable
 import numpy as np
 import torch
 
+from graspal.artifacts import CurveRow, write_curve
 from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.networks.base import GraspNetwork
 from graspal.pool import Pool
 from graspal.query.config import QueryConfig
-from graspal.query.curve import CurveRow, write_curve
 from graspal.query.initial import initial_labelled
 from graspal.query.sources import PoolSource, Source
 from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update
 from graspal.samples import Samples
 from graspal.training.predict import accuracy
-
-CURVE = "curve.csv"
 
 Accuracy = Callable[[GraspNetwork, Pool], float]  # novel-object test accuracy of the network
 
@@ -140,7 +138,7 @@ def run_episode(
             "curve": [row.as_dict() for row in curve],
             "motivator": motivator.state_dict() if hasattr(motivator, "state_dict") else {},
         })
-        write_curve(directory / CURVE, curve)
+        write_curve(directory, curve)
         if on_row is not None:
             on_row(curve[-1])
 
@@ -163,7 +161,7 @@ def run_episode(
         if hasattr(motivator, "load_state_dict"):
             motivator.load_state_dict(state["motivator"])
         curve = [CurveRow(**row) for row in state["curve"]]
-        write_curve(directory / CURVE, curve)
+        write_curve(directory, curve)
 
     unlabelled = np.ones(len(pool), dtype=bool)
     unlabelled[labelled] = False
