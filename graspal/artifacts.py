@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from graspal import atomic
 from graspal.errors import InputError
 from graspal.samples import Samples
 
@@ -85,11 +86,7 @@ ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, TRAIN_SUMMARY, METRICS, NOV
 
 def write_text(path: Path, text: str) -> Path:
     """Write ``text`` through a temporary file and a rename, so a killed writer leaves no half file."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-    return path
+    return atomic.write_bytes(path, text.encode("utf-8"))
 
 
 def write_json(path: Path, data: object) -> Path:

@@ -3,8 +3,9 @@
 The chosen stages run in pipeline order (each stage's ``after``; graspal's own: collect → label → train
 → query → report, DESIGN §1), however ``stages`` lists them. Each stage reads earlier stages' artifacts
 from this run's directory or from ``from_run``, and writes its own into ``<run>/<stage>/``.
-Everything that can be checked (option values, ranges, unknown keys, missing inputs, a run
-directory made with another config) is checked before the first stage starts.
+Everything that can be checked (option values, ranges, unknown keys, paths, missing inputs, a run
+directory made with another config) is checked before the first stage starts, under the run
+directory's lock (graspal.rundir), which is held until the last stage ends.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ from omegaconf import DictConfig
 from graspal import schema
 from graspal.config import FabricConfig
 from graspal.plugins import PLUGIN_GROUPS
-from graspal.rundir import RunDir, StageRecord, diff, fingerprint, sections_of
+from graspal.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, sections_of
 from graspal.stage import Stage, StageContext
-from graspal.errors import ConfigError
+from graspal.errors import ConfigError, InputError, require
 
 log = logging.getLogger(__name__)
 
@@ -53,13 +54,29 @@ def check_plugins(cfg: DictConfig) -> None:
             schema.check(cfg[group], group)
 
 
-def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_options: list[str]) -> list[Plan]:
-    """Check everything and decide, for each chosen stage, where its inputs come from."""
-    schema.to_schema(FabricConfig, cfg.get("fabric"), "fabric")
+ACCELERATORS = ("auto", "cpu", "cuda", "gpu", "mps")  # Fabric's, less those graspal does not run on (tpu)
+SEED_MAX = 2**32 - 1  # Fabric's seed_everything replaces a seed beyond it with a random one
+
+
+def check_top_level(cfg: DictConfig, stages: Mapping[str, Stage]) -> list[str]:
+    """The run's own options (seed, stages, fabric), checked together; return the chosen stages' names."""
+    seed = cfg.get("seed")
+    require(isinstance(seed, int) and not isinstance(seed, bool) and 0 <= seed <= SEED_MAX, "seed", seed,
+            f"an integer in [0, {SEED_MAX}]")
+    fabric = schema.to_schema(FabricConfig, cfg.get("fabric"), "fabric")
+    require(fabric.accelerator in ACCELERATORS, "fabric.accelerator", fabric.accelerator,
+            f"one of {', '.join(ACCELERATORS)}")
     names = list(cfg.stages)
+    require(bool(names), "stages", names, f"at least one of {list(stages)} (they run in this order)")
     unknown = [n for n in names if n not in stages]
     if unknown:
         raise ConfigError(f"stages={names}: unknown stage {unknown[0]!r}; expected some of {list(stages)}")
+    return names
+
+
+def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_options: list[str]) -> list[Plan]:
+    """Check everything and decide, for each chosen stage, where its inputs come from."""
+    names = check_top_level(cfg, stages)
     chosen = [stage for name, stage in stages.items() if name in names]  # ``stages`` is in pipeline order
     if any(s.needs_backend for s in chosen) and not schema.chosen(cfg, "backend"):
         needing = [s.name for s in chosen if s.needs_backend]
@@ -68,7 +85,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
             f" e.g. `graspal +backend=pybullet motivator=hybrid`"
         )
     check_plugins(cfg)
-    earlier = RunDir(Path(cfg.from_run)) if cfg.get("from_run") else None
+    earlier = RunDir(check_dir("from_run", cfg.from_run, exists=True)) if cfg.get("from_run") else None
     if earlier is not None and not earlier.exists():
         raise ConfigError(f"from_run={str(earlier.root)!r}: not a graspal run directory (no manifest.json)")
     fingerprints: dict[str, str] = {}
@@ -129,16 +146,30 @@ def make_fabric(cfg: DictConfig, root: Path) -> Any:
 
 def run_pipeline(
     cfg: DictConfig, root: Path, stages: Mapping[str, Stage], backend_options: list[str] | None = None, *,
-    options: Mapping[str, str] | None = None, overrides: list[str] | None = None,
+    options: Mapping[str, str] | None = None, overrides: list[str] | None = None, record_failure: bool = False,
 ) -> dict[str, dict[str, Any]]:
-    """Plan, then run every chosen stage that is not already done; return each stage's figures.
+    """Lock the run directory, plan, then run every chosen stage that is not already done; return each
+    stage's figures.
 
     ``options`` (plugin group -> option chosen) and ``overrides`` are the command line's, recorded with
-    each stage the run makes, so that the report names what ran as the command named it.
+    each stage the run makes, so that the report names what ran as the command named it. A stage that
+    fails is recorded as failed with its reason; so is a refused plan where ``record_failure`` (a sweep's
+    job, whose directory the launcher made: the report shows why it has no results).
     """
-    run = RunDir(root)
-    plans = plan(cfg, run, stages, backend_options or [])
-    fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
+    run = RunDir(check_dir("run directory", root, exists=False))
+    with run.lock():
+        try:
+            plans = plan(cfg, run, stages, backend_options or [])
+            fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
+        except InputError as err:
+            if record_failure:
+                run.fail(str(err))
+            raise
+        return _run_stages(cfg, run, plans, fabric, options, overrides)
+
+
+def _run_stages(cfg: DictConfig, run: RunDir, plans: list[Plan], fabric: Any, options: Mapping[str, str] | None,
+                overrides: list[str] | None) -> dict[str, dict[str, Any]]:
     results: dict[str, dict[str, Any]] = {}
     for p in plans:
         name = p.stage.name
@@ -151,7 +182,12 @@ def run_pipeline(
         run.write(name, p.record)
         start = time.perf_counter()
         ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))
-        metrics = p.stage.run(ctx) or {}
+        try:
+            metrics = p.stage.run(ctx) or {}
+        except Exception as err:
+            p.record.status, p.record.error = "failed", (str(err).splitlines() or [type(err).__name__])[0]
+            run.write(name, p.record)
+            raise
         p.record.status, p.record.metrics = "done", metrics
         p.record.seconds = round(time.perf_counter() - start, 3)
         run.write(name, p.record)

@@ -3,30 +3,73 @@
 A stage's record holds a fingerprint of the config it depends on and of its inputs, so a rerun
 with the same config skips finished stages, and a rerun with a different one is refused before
 any work instead of mixing two experiments' artifacts in one directory.
+
+One process at a time works in a run directory: :meth:`RunDir.lock` holds an exclusive ``flock`` on
+``.graspal.lock`` from planning to the end of the last stage, and a second process is refused at
+once, naming the holder's pid. Path options are checked by :func:`check_dir` before any work, and an
+input directory is never created.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
-from dataclasses import asdict, dataclass, field
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from graspal.errors import InputError
+from graspal import atomic
+from graspal.errors import ConfigError, InputError
 
 MANIFEST = "manifest.json"
 MANIFEST_VERSION = 1
+LOCK = ".graspal.lock"  # holds the pid of the process working in the directory
+PATH_MAX, NAME_MAX = 4095, 255  # Linux's limits on a path and on one of its parts
+PSEUDO_FILESYSTEMS = (Path("/proc"), Path("/sys"), Path("/dev"))
+
+
+class RunLocked(InputError):
+    """Another process is working in the run directory."""
+
+
+def check_dir(key: str, value: Any, *, exists: bool) -> Path:
+    """``value`` as a directory path fit for ``key``, checked without creating anything.
+
+    ``exists``: an input (``from_run``), which must be a directory already; else an output, which may
+    be missing but must not be a file, nor lie under /proc, /sys or /dev.
+    """
+    if not isinstance(value, (str, os.PathLike)) or not str(value) or "\0" in str(value):
+        raise ConfigError(f"{key}={value!r}: expected a directory path")
+    path, text = Path(value), str(value)
+    shown = text if len(text) <= 80 else f"{text[:40]}…({len(text)} characters)"
+    if len(text) > PATH_MAX or any(len(part) > NAME_MAX for part in path.parts):
+        raise ConfigError(f"{key}={shown!r}: expected a path of at most {PATH_MAX} characters,"
+                          f" each part at most {NAME_MAX}")
+    absolute = Path(os.path.abspath(path))
+    pseudo = [p for p in PSEUDO_FILESYSTEMS if absolute == p or p in absolute.parents]
+    if pseudo:
+        raise ConfigError(f"{key}={shown!r}: under {pseudo[0]}, a kernel file system; expected a directory on a disk")
+    try:
+        if path.exists() and not path.is_dir():
+            raise ConfigError(f"{key}={shown!r}: a file; expected a directory")
+        if exists and not path.is_dir():
+            raise ConfigError(f"{key}={shown!r}: no such directory")
+    except OSError as err:
+        raise ConfigError(f"{key}={shown!r}: {err.strerror}; expected a directory path") from None
+    return path
 
 
 @dataclass
 class StageRecord:
     """What the manifest keeps of one stage."""
 
-    status: str  # "running" or "done"
+    status: str  # "running", "done" or "failed"
     fingerprint: str  # hash of the config sections the stage depends on and of its inputs
     config: dict[str, Any]  # those config sections, resolved, for a readable diff
     inputs: dict[str, str] = field(default_factory=dict)  # input stage -> directory it was read from
@@ -34,6 +77,7 @@ class StageRecord:
     seconds: float = 0.0
     options: dict[str, str] = field(default_factory=dict)  # plugin group -> the option the command chose ("ee")
     overrides: list[str] = field(default_factory=list)  # the command line's overrides ("motivator.lookahead=head")
+    error: str = ""  # why the stage failed, when its status is "failed"
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:
@@ -72,6 +116,38 @@ class RunDir:
         """Whether the directory holds a manifest: a graspal run."""
         return (self.root / MANIFEST).is_file()
 
+    @contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold the directory for this process (creating it); refuse at once when another process holds it.
+
+        A directory this call created is removed again when the body fails and left nothing but the lock.
+        """
+        made = [p for p in (self.root, *self.root.parents) if not p.exists()]
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.root / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:
+            raise atomic.disk_error(self.root, err) from None
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+                raise RunLocked(f"{self.root}: in use by process {holder} (lock {self.root / LOCK}); wait for it"
+                                " to finish, or choose another run directory") from None
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            try:
+                yield
+            except BaseException:
+                if made and {p.name for p in self.root.iterdir()} == {LOCK}:
+                    (self.root / LOCK).unlink()  # still locked: a process waiting on it is refused, not fooled
+                    for p in made:
+                        p.rmdir()
+                raise
+        finally:
+            os.close(fd)
+
     def stage_dir(self, stage: str) -> Path:
         path = self.root / stage
         path.mkdir(parents=True, exist_ok=True)
@@ -85,14 +161,31 @@ class RunDir:
             data = json.loads(path.read_text())
         except (ValueError, UnicodeDecodeError) as err:
             raise InputError(f"{path}: not JSON ({err}); expected a graspal run's manifest") from None
+        except OSError as err:
+            raise InputError(f"{path}: cannot read it ({err.strerror}); expected a graspal run's manifest") from None
         version = data.get("version") if isinstance(data, dict) else None
         if version != MANIFEST_VERSION:
             raise InputError(f"{path}: manifest version {version!r}, expected {MANIFEST_VERSION}")
+        stages = data.get("stages")
+        names = {f.name for f in fields(StageRecord)}
+        if not isinstance(stages, dict) or not all(
+                isinstance(r, dict) and {"status", "fingerprint", "config"} <= set(r) <= names for r in stages.values()):
+            raise InputError(f"{path}: 'stages' is not a mapping of stage records; expected a graspal run's manifest")
         return data
 
     def record(self, stage: str) -> StageRecord | None:
         raw = self._read()["stages"].get(stage)
         return StageRecord(**raw) if raw else None
+
+    def failure(self) -> str:
+        """Why the last command on this directory failed before a stage ran ("" if it did not)."""
+        return str(self._read().get("failure", ""))
+
+    def fail(self, reason: str) -> None:
+        """Record why the command failed before any stage ran (a sweep's job: the report shows it)."""
+        data = self._read()
+        data["failure"] = reason
+        self._store(data)
 
     def done(self, stage: str) -> StageRecord | None:
         rec = self.record(stage)
@@ -102,7 +195,12 @@ class RunDir:
         """Store a stage's record atomically (a killed process leaves the old manifest intact)."""
         data = self._read()
         data["stages"][stage] = asdict(rec)
-        self.root.mkdir(parents=True, exist_ok=True)
-        tmp = self.root / f".{MANIFEST}.{os.getpid()}.tmp"
-        tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=str))
-        tmp.replace(self.root / MANIFEST)
+        data.pop("failure", None)
+        self._store(data)
+
+    def _store(self, data: dict[str, Any]) -> None:
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise atomic.disk_error(self.root, err) from None
+        atomic.write_bytes(self.root / MANIFEST, json.dumps(data, indent=2, sort_keys=True, default=str).encode())

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from graspal import atomic
+
 
 @dataclass
 class Samples:
@@ -28,9 +30,8 @@ class Samples:
 
     def save(self, path: Path) -> None:
         """Write as an uncompressed .npz (no pickled objects), atomically."""
-        tmp = path.with_suffix(".tmp.npz")
-        np.savez(tmp, **{f.name: getattr(self, f.name) for f in fields(self)})
-        tmp.replace(path)
+        with atomic.replacing(path) as tmp, tmp.open("wb") as out:
+            np.savez(out, **{f.name: getattr(self, f.name) for f in fields(self)})
 
     @classmethod
     def load(cls, path: Path) -> "Samples":

@@ -20,9 +20,9 @@ PACKAGE = REPO / "graspal"
 FLOORS: dict[str, tuple[str, ...]] = {
     # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
     # the pool and its candidates, the errors of bad input, progress bars, the run's artifacts (each file's
-    # path, writer and checked reader).
+    # path, writer and checked reader), files replaced whole (unique temporary names, full-disk errors).
     "ground": ("graspal.errors", "graspal.trial", "graspal.samples", "graspal.pool", "graspal.progress",
-               "graspal.artifacts"),
+               "graspal.artifacts", "graspal.atomic"),
     # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
     # trials), grasp networks, MCAP recording, labelling trials into samples.
     "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",

@@ -133,7 +133,7 @@ def test_round_trip_every_field(tmp_path: Path) -> None:
     assert info.header.config == CONFIG
     assert info.header.format_version == FORMAT_VERSION
     assert info.header.metadata == {"format_version": str(FORMAT_VERSION), "writer": WRITER, "worker": "0"}
-    assert not (tmp_path / "shard-0.mcap.part").exists()
+    assert not list(tmp_path.glob(".shard-0.mcap.*"))  # its temporary file was renamed onto it
 
 
 def test_plain_mcap_reader_decodes_depth_and_json(tmp_path: Path) -> None:

@@ -15,8 +15,9 @@ from typing import Any
 
 import torch
 
-from graspal.errors import ConfigError
-from graspal.errors import InputError
+from graspal import atomic
+from graspal.errors import ConfigError, InputError
+from graspal.training.checkpoint import load_plain
 
 STATE = "state.pt"
 VERSION = 3  # 2: curve rows carry robot_s; 3: and notes, beside the motivator's own state
@@ -24,13 +25,23 @@ VERSION = 3  # 2: curve rows carry robot_s; 3: and notes, beside the motivator's
 
 def save_state(directory: Path, state: dict[str, Any]) -> None:
     """Write ``directory/state.pt``: a temporary file, flushed to disk, then renamed over the old one."""
-    path = directory / STATE
-    tmp = directory / (STATE + ".tmp")
-    with tmp.open("wb") as f:
+    with atomic.replacing(directory / STATE) as tmp, tmp.open("wb") as f:
         torch.save({"version": VERSION, **state}, f)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
+
+
+KEYS = ("settings", "network", "update", "labelled", "source", "rng", "curve", "motivator")  # save_state's
+
+
+def read_state(path: Path) -> dict[str, Any]:
+    """``path`` loaded with ``weights_only=True``, refused in one line unless an episode's state wrote it."""
+    expected = f"expected an episode's resume state of version {VERSION} (delete it to start the episode anew)"
+    state = load_plain(path, expected)
+    if not isinstance(state, dict) or state.get("version") != VERSION or not set(KEYS) <= set(state):
+        version = state.get("version") if isinstance(state, dict) else None
+        raise InputError(f"{path}: version {version!r} or missing entries; {expected}")
+    return state
 
 
 def load_state(directory: Path, settings: dict[str, Any]) -> dict[str, Any] | None:
@@ -38,9 +49,7 @@ def load_state(directory: Path, settings: dict[str, Any]) -> dict[str, Any] | No
     path = directory / STATE
     if not path.exists():
         return None
-    state = torch.load(path, map_location="cpu", weights_only=True)
-    if state.get("version") != VERSION:
-        raise InputError(f"{path}: resume state version {state.get('version')!r}, expected {VERSION}")
+    state = read_state(path)
     old, new = canonical(state["settings"]), canonical(settings)
     if old != new:
         changed = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))

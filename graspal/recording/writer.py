@@ -10,6 +10,7 @@ from typing import Mapping
 
 from mcap.writer import CompressionType, Writer
 
+from graspal import atomic
 from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     FORMAT_VERSION,
@@ -29,7 +30,7 @@ WRITER = f"graspal {version('graspal')}"  # the installed distribution's version
 class ShardWriter:
     """Writes trials to one shard (zstd chunks); a trial is finished once its end record is flushed.
 
-    The file is first written as ``<name>.part`` and renamed onto ``path`` once its header,
+    The file is first written under a temporary name of its own (graspal.atomic) and renamed onto ``path`` once its header,
     metadata, config and (when resuming) the trials it keeps are on disk, so ``path`` never
     holds less than the trials it held before. After each trial the writer flushes and
     fsyncs: a killed writer loses at most the trial in progress.
@@ -57,9 +58,12 @@ class ShardWriter:
         previous = ShardReader(self.path) if resume and self.path.exists() else None
         if self.path.exists() and not resume:
             raise FileExistsError(f"{self.path}: shard exists; pass resume=True to continue it")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        part = self.path.with_name(self.path.name + ".part")
-        self._file = part.open("wb")
+        part = atomic.temporary_name(self.path)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._file = part.open("wb")
+        except OSError as err:
+            raise atomic.disk_error(self.path, err) from None
         self._mcap = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
@@ -73,6 +77,10 @@ class ShardWriter:
             for records in previous.raw_trials() if previous is not None else ():
                 self._emit(records)
             self._sync()
+        except OSError as err:
+            self._file.close()
+            part.unlink()
+            raise atomic.disk_error(self.path, err) from None
         except BaseException:
             self._file.close()
             part.unlink()
@@ -91,8 +99,11 @@ class ShardWriter:
             raise ValueError(f"{self.path}: shard is closed")
         if trial.trial_id in self._ids:
             raise ValueError(f"{self.path}: trial {trial.trial_id} is already in this shard")
-        self._emit(encode_trial(trial, self._base))
-        self._sync()
+        try:
+            self._emit(encode_trial(trial, self._base))
+            self._sync()
+        except OSError as err:
+            raise atomic.disk_error(self.path, err) from None
 
     def close(self) -> None:
         """Write the summary and footer (a closed shard reads with any MCAP reader, seeking ones too)."""

@@ -10,17 +10,26 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import pickle
+import warnings
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import torch
 from torch import nn
 
+from graspal.errors import InputError
+
 FORMAT = 1  # version of the "graspal" record inside checkpoints
 PREFIX = "network."  # GraspModule holds the network as ``self.network``
 
 
-class CheckpointMismatch(ValueError):
+class CheckpointError(InputError):
+    """A file is not a checkpoint graspal wrote; the message names it."""
+
+
+class CheckpointMismatch(CheckpointError):
     """A checkpoint was written by a network other than the one it is being loaded into."""
 
 
@@ -42,15 +51,34 @@ def differences(stored: Any, current: Any, key: str = "", names: tuple[str, str]
     return [] if stored == current else [f"{key}: {names[0]} {stored!r}, {names[1]} {current!r}"]
 
 
+def load_plain(path: Path, expected: str, error: type[InputError] = InputError) -> Any:
+    """``torch.load`` of ``path`` with ``weights_only=True`` onto the CPU; a file that is no torch file, or
+    holds objects other than tensors and plain data, raises ``error`` naming it and what was ``expected``
+    (never torch's own advice to load it with ``weights_only=False``)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # e.g. "Detected pickle protocol 4": the refusal below says it all
+            return torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError:
+        with open(path, "rb") as f:
+            zipped = f.read(2) == b"PK"  # torch.save's zip archive: readable, but holds other objects
+        what = "holds objects other than tensors and plain data" if zipped else "not a torch file"
+        raise error(f"{path}: {what}; {expected}") from None
+    except (RuntimeError, EOFError, OSError, ValueError, zipfile.BadZipFile, KeyError, IndexError) as err:
+        raise error(f"{path}: not a torch file ({type(err).__name__}); {expected}") from None
+
+
 def load_checkpoint(path: Path) -> dict:
     """The checkpoint dict, loaded with ``weights_only=True`` onto the CPU; fails unless graspal wrote it."""
     path = Path(path)
+    expected = f"expected a checkpoint graspal's training wrote (format {FORMAT}); delete it to train anew"
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such checkpoint")
-    checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+        raise CheckpointError(f"{path}: no such checkpoint; {expected}")
+    checkpoint = load_plain(path, expected, CheckpointError)
     record = checkpoint.get("graspal") if isinstance(checkpoint, dict) else None
-    if not isinstance(record, dict) or record.get("format") != FORMAT or "state_dict" not in checkpoint:
-        raise ValueError(f"{path}: not a graspal checkpoint of format {FORMAT} (no 'graspal' record)")
+    if not isinstance(record, dict) or record.get("format") != FORMAT or not isinstance(
+            checkpoint.get("state_dict"), dict):
+        raise CheckpointError(f"{path}: no 'graspal' record of format {FORMAT} or no state_dict; {expected}")
     return checkpoint
 
 
@@ -82,7 +110,7 @@ def network_from_checkpoint(path: Path) -> nn.Module:
     checkpoint = load_checkpoint(path)
     record = checkpoint["graspal"]["network"]
     if record["config"] is None:
-        raise ValueError(f"{path}: network {record['target']} recorded no config; build it and use load_weights")
+        raise CheckpointError(f"{path}: network {record['target']} recorded no config; build it and use load_weights")
     module, _, name = record["target"].rpartition(".")
     cls = getattr(importlib.import_module(module), name)
     network = cls(cls.Config(**record["config"]))

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from graspal import atomic
+
 
 def plot_val_accuracy(curves: Mapping[str, Sequence[Mapping[str, float]]], path: Path) -> Path:
     """Write a PNG of val_accuracy per epoch for each named history (rows as in ``metrics.csv``)."""
@@ -21,8 +23,7 @@ def plot_val_accuracy(curves: Mapping[str, Sequence[Mapping[str, float]]], path:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    tmp = Path(path).with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=100, metadata={"Software": None})
+    with atomic.replacing(path) as tmp, tmp.open("wb") as f:
+        fig.savefig(f, format="png", dpi=100, metadata={"Software": None})
     plt.close(fig)
-    tmp.replace(path)
     return Path(path)
