@@ -37,6 +37,7 @@ import numpy as np
 from graspal import atomic
 from graspal.errors import InputError
 from graspal.samples import Samples
+from graspal.trial import GOAL_SIZE
 
 
 class ArtifactError(InputError):
@@ -195,9 +196,20 @@ def read_samples(label_dir: Path, split: str) -> Samples:
     """The label stage's ``split`` samples ("train": the pool, "test": the novel objects)."""
     path = SAMPLES[split].existing(label_dir)
     try:
-        return Samples.load(path)
-    except (ValueError, OSError, zipfile.BadZipFile) as err:
+        samples = Samples.load(path)
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as err:
         raise ArtifactError(f"{path}: {str(err).removeprefix(f'{path}: ')}; expected {SAMPLES[split].what}") from None
+    n = len(samples)
+    shapes = {"z": (n, None, None), "g": (n, GOAL_SIZE), "s": (n, 1), "y": (n,), "trial": (n,), "target": (n,),
+              "t": (n,)}
+    for name, shape in shapes.items():
+        got = getattr(samples, name).shape
+        if len(got) != len(shape) or any(want is not None and g != want for g, want in zip(got, shape)):
+            raise ArtifactError(f"{path}: array {name} of shape {got}, expected {shape} (None: any) beside y of"
+                                f" {n}; expected {SAMPLES[split].what}")
+    if samples.y.dtype.kind not in "iu" or not np.isin(samples.y, (0, 1)).all():
+        raise ArtifactError(f"{path}: array y holds other than labels γ ∈ {{0, 1}}; expected {SAMPLES[split].what}")
+    return samples
 
 
 def write_balance(label_dir: Path, balance: Mapping[str, Any]) -> None:

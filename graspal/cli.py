@@ -1,8 +1,13 @@
-"""The `graspal` command: a Hydra app running the pipeline, `graspal report DIR…` and `graspal learnability RUN`."""
+"""The `graspal` command: a Hydra app running the pipeline, `graspal report DIR…` and `graspal learnability RUN`.
+
+Exit status: 0 done; 2 bad input (one line naming the key or file, before any work); 130 interrupted
+by SIGINT, 143 by SIGTERM (finished work is kept: rerunning the same command resumes it).
+"""
 
 from __future__ import annotations
 
 import logging
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -13,9 +18,11 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
+from graspal.atomic import disk_error
 from graspal.config import store
 from graspal.errors import InputError
 from graspal.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, stages
+from graspal.rundir import check_dir
 
 STAGES = stages()  # graspal's and third parties', in pipeline order
 store(STAGES)
@@ -36,15 +43,21 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
         logging.getLogger(name).setLevel(logging.WARNING)
     hc = HydraConfig.get()
     root = Path(hc.runtime.output_dir)
+    multirun = hc.mode == RunMode.MULTIRUN
     try:
         options = {g: c for g, c in hc.runtime.choices.items() if g in PLUGIN_GROUPS and isinstance(c, str)}
         results = run_pipeline(cfg, root, STAGES, backend_options(), options=options,
-                               overrides=list(hc.overrides.task))
-    except InputError as err:
-        if hc.mode == RunMode.MULTIRUN:
-            raise  # the launcher records this job as failed and goes on with the others
+                               overrides=list(hc.overrides.task), record_failure=multirun)
+    except (InputError, OSError) as err:
+        err = disk_error(root, err) if isinstance(err, OSError) else err
+        if multirun or not isinstance(err, InputError):
+            raise err  # a sweep's launcher records this job as failed and goes on with the others
         print(f"graspal: {err}", file=sys.stderr)
         sys.exit(2)
+    except Interrupted as stop:
+        print(f"graspal: interrupted by {stop.name}; finished work is kept in {root}: rerun the same command"
+              " to resume", file=sys.stderr)
+        sys.exit(128 + stop.signum)
     print(f"graspal: results in {root}")
     for stage, metrics in results.items():
         shown = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
@@ -55,14 +68,58 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
     return results
 
 
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM reached the command (a BaseException, like KeyboardInterrupt: no stage catches it)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum, self.name = signum, signal.Signals(signum).name
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+OUTPUT_DIRS = ("hydra.run.dir", "hydra.sweep.dir")  # Hydra creates them before graspal's code runs
+
+
+def check_output_dirs(argv: list[str]) -> None:
+    """The command line's Hydra output directories, checked before Hydra creates them (the text before a
+    ``${…}`` interpolation is checked)."""
+    for arg in argv:
+        key, _, value = arg.lstrip("+").partition("=")
+        if key in OUTPUT_DIRS and value:
+            check_dir(key, value.split("${", 1)[0] or ".", exists=False)
+
+
+def _subcommand(run: Any, argv: list[str]) -> int:
+    try:
+        return int(run(argv))
+    except (InputError, OSError) as err:
+        print(f"graspal {sys.argv[1]}: {disk_error(Path('.'), err) if isinstance(err, OSError) else err}",
+              file=sys.stderr)
+        return 2
+
+
 def main() -> None:
     """Entry point: `graspal report …` goes to the report writer, anything else to the Hydra app."""
-    if len(sys.argv) > 1 and sys.argv[1] == "report":
-        from graspal.report.cli import main as report_main
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _interrupt)
+    try:
+        if len(sys.argv) > 1 and sys.argv[1] == "report":
+            from graspal.report.cli import main as report_main
 
-        sys.exit(report_main(sys.argv[2:]))
-    if len(sys.argv) > 1 and sys.argv[1] == "learnability":
-        from graspal.diagnostics.cli import main as learnability_main
+            sys.exit(_subcommand(report_main, sys.argv[2:]))
+        if len(sys.argv) > 1 and sys.argv[1] == "learnability":
+            from graspal.diagnostics.cli import main as learnability_main
 
-        sys.exit(learnability_main(sys.argv[2:]))
-    app()
+            sys.exit(_subcommand(learnability_main, sys.argv[2:]))
+        try:
+            check_output_dirs(sys.argv[1:])
+        except InputError as err:
+            print(f"graspal: {err}", file=sys.stderr)
+            sys.exit(2)
+        app()
+    except Interrupted as stop:  # outside a job (composing the config, a report): nothing to resume
+        print(f"graspal: interrupted by {stop.name}", file=sys.stderr)
+        sys.exit(128 + stop.signum)

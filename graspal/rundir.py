@@ -177,9 +177,12 @@ class RunDir:
         raw = self._read()["stages"].get(stage)
         return StageRecord(**raw) if raw else None
 
-    def failure(self) -> str:
-        """Why the last command on this directory failed before a stage ran ("" if it did not)."""
-        return str(self._read().get("failure", ""))
+    def failures(self) -> list[str]:
+        """Why the last command on this directory failed: before any stage ran, or in a stage."""
+        data = self._read()
+        stages = [f"stage {name} failed: {raw.get('error') or 'no reason recorded'}"
+                  for name, raw in data["stages"].items() if raw["status"] == "failed"]
+        return [str(data["failure"])] * ("failure" in data) + stages
 
     def fail(self, reason: str) -> None:
         """Record why the command failed before any stage ran (a sweep's job: the report shows it)."""

@@ -28,7 +28,15 @@ def chosen(cfg: Any, group: str) -> bool:
     return node is not None and OmegaConf.select(node, "_target_", default=None) is not None
 
 
-def _describe(err: OmegaConfBaseException, prefix: str) -> str:
+def _describe(err: OmegaConfBaseException, prefix: str, schema: type, data: dict[str, Any]) -> str:
+    """``key=value: expected <type>`` for a value of a schema's own field, else the key and OmegaConf's line."""
+    import typing
+
+    field = getattr(err, "key", None)
+    hint = typing.get_type_hints(schema).get(field) if isinstance(field, str) and field in data else None
+    if hint is not None:
+        shown = str(hint) if typing.get_args(hint) else getattr(hint, "__name__", str(hint))
+        return f"{prefix}.{field}={data[field]!r}: expected {shown.replace('typing.', '')}"
     key = getattr(err, "full_key", None) or getattr(err, "key", None) or "?"
     key = f"{prefix}.{key}" if prefix and not str(key).startswith(prefix) else str(key)
     msg = str(err).splitlines()[0]
@@ -57,7 +65,7 @@ def to_schema(schema: type[T], node: Any, path: str) -> T:
         merged = OmegaConf.merge(OmegaConf.structured(schema), data)
         obj = OmegaConf.to_object(merged)
     except OmegaConfBaseException as err:
-        raise ConfigError(_describe(err, path)) from None
+        raise ConfigError(_describe(err, path, schema, data)) from None
     except ConfigError as err:
         raise ConfigError(f"{path}.{err}") from None
     return obj  # type: ignore[return-value]

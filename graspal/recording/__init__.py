@@ -5,6 +5,7 @@ Format version 1 is described in :mod:`graspal.recording.format`.
 
 from graspal.recording.format import FORMAT_VERSION
 from graspal.recording.reader import (
+    PLANNED,
     ShardError,
     ShardHeader,
     ShardReader,
@@ -17,6 +18,7 @@ from graspal.recording.writer import ShardWriter
 
 __all__ = [
     "FORMAT_VERSION",
+    "PLANNED",
     "ShardError",
     "ShardHeader",
     "ShardReader",

@@ -4,6 +4,7 @@ finished trials (DESIGN §5: ``SeekingReader.get_summary`` fails on such a file)
 from __future__ import annotations
 
 import io
+import logging
 import os
 import struct
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ from graspal.recording.format import (
 )
 from graspal.trial import Trial
 
+log = logging.getLogger(__name__)
+PLANNED = "planned_trials"  # metadata: how many trials the collect stage planned for the shard
 
 class ShardError(InputError):
     """A file is not a readable graspal shard; the message names the file."""
@@ -151,6 +154,8 @@ class ShardReader:
         if first is not None:
             self._records = chain([first], self._records)
         self.complete = False  # set once the pass reaches the footer
+        self.kept = 0  # finished trials read so far
+        self.unfinished = 0  # a trial started and never ended (the last one of a cut file)
         self._spent = False
 
     def raw_trials(self) -> Iterator[list[Record]]:
@@ -190,8 +195,19 @@ class ShardReader:
                                 "or was already recorded in this shard"
                             )
                         finished.add(tid)
+                        self.kept += 1
                         yield current
                         current = None
+        self.unfinished = int(current is not None)
+
+    def cut_note(self) -> str:
+        """After a whole pass over a file cut short: how many trials it kept and how many it dropped."""
+        planned = self.header.metadata.get(PLANNED, "")
+        if planned.isdigit():
+            dropped = f"dropped {int(planned) - self.kept} of the {planned} planned for it"
+        else:
+            dropped = f"dropped {self.unfinished} unfinished trial(s) and whatever followed the cut"
+        return f"{self.path}: cut short (its writer never closed it): kept {self.kept} finished trial(s), {dropped}"
 
     def trials(self) -> Iterator[Trial]:
         """Each finished trial, decoded, in file order."""
@@ -200,6 +216,8 @@ class ShardReader:
                 yield decode_trial(records)
             except (ValueError, KeyError, TypeError) as err:
                 raise ShardError(f"{self.path}: trial {trial_id_of(records[0])} is malformed: {err}") from err
+        if not self.complete:
+            log.warning(self.cut_note())
 
 
 def read_header(path: Path | str) -> ShardHeader:

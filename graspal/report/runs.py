@@ -176,7 +176,7 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     that a job beside it (same parent: the same multirun sweep) has, or lacks the curve or the
     metrics while its ``query/`` or ``train/`` directory exists (the stage started, never finished).
     *partial*: a curve with fewer queries than the longest; left out of every comparison.
-    *failed*: a file that cannot be read, with the reason.
+    *failed*: a job whose manifest records why it failed, or a file that cannot be read, with the reason.
     """
     dirs = [Path(d) for d in run_dirs]
     files = (CURVE, METRICS, NOVEL_OBJECTS)
@@ -185,9 +185,15 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     query: list[QueryRun] = []
     train: list[TrainRun] = []
     for d in dirs:
+        try:
+            failures = RunDir(d).failures()
+        except InputError as err:
+            failures = [str(err)]
+        if failures:  # a job that failed: its reason, not the files it lacks
+            problems.append(Problem(d, "failed", "; ".join(failures)))
         for a in files:
             expected = (d.parent, a) in had or (a is not NOVEL_OBJECTS and a.of_run(d).parent.is_dir())
-            if expected and not a.of_run(d).is_file():
+            if expected and not failures and not a.of_run(d).is_file():
                 problems.append(Problem(d, "missing", f"no {a.stage}/{a.name}"))
         for a, load, into in ((CURVE, _load_query, query), (METRICS, _load_train, train)):
             if a.of_run(d).is_file():

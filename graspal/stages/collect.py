@@ -2,14 +2,19 @@
 
 Trial ``i`` has its own seed (from the run's seed and ``i``) and split, so the same seed gives the
 same trials whatever the number of workers; worker ``k`` runs the ids ``i ≡ k (mod K)``. A rerun
-on the same directory keeps every finished trial and runs only the missing ones.
+on the same directory keeps every finished trial and runs only the missing ones, and counts the
+trials on disk. Workers end with the collect process: on Linux each asks the kernel to kill it when
+its parent dies (``PR_SET_PDEATHSIG``), and an interrupted parent terminates its pool.
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import multiprocessing as mp
 import os
+import signal
+import sys
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -22,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 from graspal import artifacts, schema
 from graspal.backends.base import LiveBackend, RecordedBackend
 from graspal.progress import progress
-from graspal.recording import ShardWriter, scan
+from graspal.recording import PLANNED, ShardWriter, scan
 from graspal.errors import ConfigError, require
 from graspal.stage import Stage, StageContext
 from graspal.trial import trial_seed
@@ -67,7 +72,8 @@ def run_worker(plan: WorkerPlan, done: Any) -> int:
     controller = schema.build(cfg.controller, "controller")
     settings: CollectConfig = schema.to_schema(CollectConfig, cfg.collect, "collect")
     ran = 0
-    with ShardWriter(plan.shard, OmegaConf.to_yaml(cfg), {"worker": str(plan.worker)}, resume=True) as shard:
+    extras = {"worker": str(plan.worker), PLANNED: str(len(plan.trial_ids))}
+    with ShardWriter(plan.shard, OmegaConf.to_yaml(cfg), extras, resume=True) as shard:
         finished = set(shard.trial_ids)
         todo = [i for i in plan.trial_ids if i not in finished]
         if not todo:
@@ -117,33 +123,69 @@ class Collect(Stage):
             WorkerPlan(w, tuple(range(w, settings.trials, k)), ctx.out / f"shard-{w}.mcap", cfg)  # type: ignore[arg-type]
             for w in range(k)
         ]
-        already = sum(len(set(scan(p.shard).trial_ids) & set(p.trial_ids)) for p in plans if p.shard.exists())
+        already = on_disk(plans)
         outcomes: Counter[str] = Counter()
         start = time.perf_counter()
         with progress(total=settings.trials, initial=already, desc="collect", unit="trial") as bar:
+            tally = _Tally(bar, outcomes)
             if k == 1:
-                run_worker(plans[0], _Tally(bar, outcomes))
+                run_worker(plans[0], tally)
             else:
-                with mp.get_context("spawn").Manager() as manager:
-                    queue = manager.Queue()
-                    with mp.get_context("spawn").Pool(k) as pool:
-                        pending = pool.map_async(_run_worker_star, [(p, queue) for p in plans])
-                        while not pending.ready() or not queue.empty():
-                            while not queue.empty():
-                                outcomes[queue.get()] += 1
-                                bar.update(1)
-                            pending.wait(0.2)
-                        pending.get()  # re-raise a worker's error here
+                run_pool(plans, tally)
         seconds = time.perf_counter() - start
+        trials = on_disk(plans)
+        if trials != settings.trials:
+            raise RuntimeError(f"collect: the shards in {ctx.out} hold {trials} of the {settings.trials} trials")
         artifacts.write_sources(ctx.out, [p.shard for p in plans])
-        ran = sum(outcomes.values())
-        log.info("collect: %d trials, %d new in %.1f s, their outcomes %s", already + ran, ran, seconds, dict(outcomes))
+        ran = trials - already
+        log.info("collect: %d trials, %d new in %.1f s, their outcomes %s", trials, ran, seconds, dict(outcomes))
         rate = round(ran / seconds, 3) if ran else 0.0
-        return {"trials": already + ran, "new_trials": ran, **dict(sorted(outcomes.items())), "trials_per_s": rate}
+        return {"trials": trials, "new_trials": ran, **dict(sorted(outcomes.items())), "trials_per_s": rate}
+
+
+def on_disk(plans: list[WorkerPlan]) -> int:
+    """How many of the planned trials the shards hold finished (what a rerun keeps)."""
+    return sum(len(set(scan(p.shard).trial_ids) & set(p.trial_ids)) for p in plans if p.shard.exists())
+
+
+def run_pool(plans: list[WorkerPlan], tally: "_Tally") -> None:
+    """One spawned worker process per plan; each finished trial's outcome reaches ``tally`` as it ends.
+
+    Leaving this function in any way (a worker's error, SIGINT or SIGTERM in the parent) terminates the
+    workers; a parent killed outright takes them with it (:func:`_start_worker`).
+    """
+    context = mp.get_context("spawn")
+    queue = context.SimpleQueue()  # put() writes to the pipe at once: nothing is in flight once a worker returns
+    with context.Pool(len(plans), initializer=_start_worker, initargs=(os.getpid(), queue)) as pool:
+        pending = pool.map_async(_run_worker_queued, plans)
+        while not pending.ready() or not queue.empty():
+            while not queue.empty():
+                tally.put(queue.get())
+            pending.wait(0.2)
+        pending.get()  # re-raise a worker's error here
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+_queue: Any = None  # a worker's end of the outcomes queue, set by _start_worker
+
+
+def _start_worker(parent: int, queue: Any) -> None:
+    """A worker's initializer: die with ``parent``, leave SIGINT (a terminal's Ctrl-C) to it, keep the queue."""
+    global _queue
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:  # the parent died before the request was made
+        os._exit(1)
+    _queue = queue
+
+
+def _run_worker_queued(plan: WorkerPlan) -> int:
+    return run_worker(plan, _queue)
 
 
 class _Tally:
-    """In-process stand-in for the workers' queue: counts the outcome and advances the bar."""
+    """Counts each finished trial's outcome and advances the bar (a worker's queue when in process)."""
 
     def __init__(self, bar: Any, outcomes: Counter[str]) -> None:
         self.bar, self.outcomes = bar, outcomes
@@ -152,7 +194,4 @@ class _Tally:
         self.outcomes[outcome] += 1
         self.bar.update(1)
 
-
-def _run_worker_star(args: tuple[WorkerPlan, Any]) -> int:
-    return run_worker(*args)
 
