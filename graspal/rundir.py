@@ -182,7 +182,7 @@ class RunDir:
         data = self._read()
         stages = [f"stage {name} failed: {raw.get('error') or 'no reason recorded'}"
                   for name, raw in data["stages"].items() if raw["status"] == "failed"]
-        return [str(data["failure"])] * ("failure" in data) + stages
+        return ([str(data["failure"])] if "failure" in data else []) + stages
 
     def fail(self, reason: str) -> None:
         """Record why the command failed before any stage ran (a sweep's job: the report shows it)."""
