@@ -60,6 +60,10 @@ def check_dir(key: str, value: Any, *, exists: bool) -> Path:
             raise ConfigError(f"{key}={shown!r}: a file; expected a directory")
         if exists and not path.is_dir():
             raise ConfigError(f"{key}={shown!r}: no such directory")
+        nearest = next(p for p in (absolute, *absolute.parents) if p.exists())
+        if not exists and not os.access(nearest, os.W_OK):
+            raise ConfigError(f"{key}={shown!r}: {nearest} is not writable (read-only, or no permission);"
+                              " expected a directory graspal can write")
     except OSError as err:
         raise ConfigError(f"{key}={shown!r}: {err.strerror}; expected a directory path") from None
     return path

@@ -246,6 +246,7 @@ def test_graspal_report_on_a_random_curve_says_so_in_one_line(tmp_path: Path, qu
     out = run_graspal("report", str(run), cwd=tmp_path)
     if out.returncode == 0:  # the report is written, listing the run as failed with its reason
         text = (run / "report" / "report.md").read_text()
-        assert str(run / "query" / "curve.csv") in text
+        (row,) = [line for line in text.splitlines() if "| failed |" in line]
+        assert "query/curve.csv" in row and "expected the query stage's learning curve" in row
     else:
         one_line(out, 2, str(run / "query" / "curve.csv"))

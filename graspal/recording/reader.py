@@ -15,7 +15,7 @@ from typing import Any, BinaryIO, Iterator
 from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Footer, Header, McapRecord, Message, Metadata
-from mcap.stream_reader import StreamReader
+from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap.writer import MCAP0_MAGIC
 from zstandard import ZstdError
 
@@ -102,7 +102,7 @@ def _records(path: Path, emit_chunks: bool) -> Iterator[McapRecord]:
                 yield from StreamReader(stream, emit_chunks=emit_chunks, validate_crcs=True).records
             except EndOfFile:  # the end of the whole records of a cut file
                 return
-            except (McapError, ZstdError, struct.error) as err:
+            except (McapError, CRCValidationError, ZstdError, struct.error) as err:
                 raise ShardError(f"{path}: corrupt MCAP record ({err})") from None
     except FileNotFoundError:
         raise ShardError(f"{path}: no such shard") from None
