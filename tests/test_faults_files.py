@@ -250,3 +250,18 @@ def test_graspal_report_on_a_random_curve_says_so_in_one_line(tmp_path: Path, qu
         assert "query/curve.csv" in row and "expected the query stage's learning curve" in row
     else:
         one_line(out, 2, str(run / "query" / "curve.csv"))
+
+
+def test_a_failed_sweep_job_shows_in_the_report_with_its_reason(tmp_path: Path, collected: Path) -> None:
+    """A job refused at planning (its launcher made its directory) and a job whose stage failed."""
+    refused_job, failed_job = tmp_path / "0", tmp_path / "1"
+    refused_job.mkdir()
+    bad = compose_run([*QUERY, f"from_run={collected}", "query.budget=5"])
+    reason = refused(lambda: run_pipeline(bad, refused_job, STAGES, record_failure=True), "query.budget")
+    (failed_job / "query").mkdir(parents=True)
+    (failed_job / "query" / "state.pt").write_bytes(b"garbage")
+    refused(lambda: run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), failed_job, STAGES), "state.pt")
+    problems = load_sweep([refused_job, failed_job]).problems
+    assert [(p.path, p.status) for p in problems] == [(refused_job, "failed"), (failed_job, "failed")]
+    assert problems[0].reason == reason
+    assert problems[1].reason.startswith("stage query failed: ") and "state.pt" in problems[1].reason

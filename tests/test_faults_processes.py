@@ -78,10 +78,25 @@ def test_the_first_collect_finishes_with_its_data_intact(contended: dict) -> Non
     refused(lambda: run_pipeline(cfg, run, STAGES), "seed: 0 -> 1")
 
 
+def running_workers(pid: int) -> list[int]:
+    """collect's worker processes below ``pid`` that have loaded pybullet (past their start-up)."""
+    found = []
+    for child in descendants(pid):
+        try:
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes() and \
+                    "pybullet" in Path(f"/proc/{child}/maps").read_text():
+                found.append(child)
+        except OSError:
+            continue
+    return found
+
+
 def start_collect(run: Path, cwd: Path) -> subprocess.Popen:
+    """A 2-worker collect, once both workers run (a worker killed while still importing ends when it gets to
+    its initializer, which sees its parent gone)."""
     proc = start(*COLLECT, f"hydra.run.dir={run}", cwd=cwd)
-    wait_for(lambda: holds_lock(run, proc) and len(descendants(proc.pid)) >= 3, 120, "collect's workers")
-    time.sleep(2.0)  # inside the workers' trials
+    wait_for(lambda: holds_lock(run, proc) and len(running_workers(proc.pid)) == 2, 180, "collect's workers")
+    time.sleep(1.0)
     return proc
 
 
