@@ -18,6 +18,9 @@ import os
 import tempfile
 import time
 
+import functools
+
+import lightning as L
 import numpy as np
 import torch
 from bench_networks import batch, train_rate
@@ -43,12 +46,13 @@ def measure(layers: int, epochs: int, trials: int, frames: int, repeats: int, se
     config = ConvNet.Config(conv_layers=layers)
     train = samples(ConvNet(config), trials, frames, 0)
     val = samples(ConvNet(config), max(1, trials // 4), frames, trials)
-    settings = TrainConfig(epochs=epochs, batch_size=BATCH, optimizer=OptimizerConfig(name="adam", lr=1e-4))
+    settings = TrainConfig(batch_size=BATCH, optimizer=OptimizerConfig(name="adam", lr=1e-4))
+    trainer = functools.partial(L.Trainer, max_epochs=epochs, accelerator="cpu", enable_model_summary=False)
     raw, wall = train_rate(ConvNet(config), seconds), float("inf")
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
-            fit(ConvNet(config), train, val, settings, out, seed=0, accelerator="cpu")
+            fit(ConvNet(config), train, val, settings, out, seed=0, trainer=trainer)
             wall = min(wall, time.perf_counter() - start)
         raw = max(raw, train_rate(ConvNet(config), seconds))
     return {"raw": raw, "fit": epochs * len(train) / wall, "wall": wall, "train": len(train), "val": len(val)}

@@ -9,7 +9,7 @@ A run directory (the stage directories of an earlier run are read through ``from
     label/balance.json          BALANCE: γ = 1 and γ = 0 counts per split, of trials and of samples
     label/objects.json          OBJECTS: the label stage's copy of collect's, for the train stage
     train/summary.json          TRAIN_SUMMARY: accuracies beside their base rates, the asymptote (000 §V)
-    train/metrics.csv           METRICS: held-out training-object accuracy per epoch (001 Fig. 9)
+    train/epochs.csv            METRICS: held-out training-object accuracy per epoch (001 Fig. 9)
     train/novel_objects.csv     NOVEL_OBJECTS: 001 Table I's counts per target object
     query/curve.csv             CURVE: test accuracy and measured times after each query (000 §IV-D)
     query/summary.json          QUERY_SUMMARY: the episode's motivator, seed, mode and mean times
@@ -72,7 +72,7 @@ SAMPLES = {split: Artifact("label", f"{split}.npz", f"the label stage's {split} 
            for split in ("train", "test")}
 BALANCE = Artifact("label", "balance.json", "the label stage's γ counts per split")
 TRAIN_SUMMARY = Artifact("train", "summary.json", "the train stage's summary")
-METRICS = Artifact("train", "metrics.csv", "the train stage's metrics, one row per epoch")
+METRICS = Artifact("train", "epochs.csv", "the train stage's metrics, one row per epoch")
 NOVEL_OBJECTS = Artifact("train", "novel_objects.csv", "the train stage's counts per novel object (001 Table I)")
 CURVE = Artifact("query", "curve.csv", "the query stage's learning curve, one row per query")
 QUERY_SUMMARY = Artifact("query", "summary.json", "the query stage's summary")

@@ -2,7 +2,9 @@
 
 Top-level keys, then one section per stage that has options (its ``Config``, declared beside the
 stage), then the plugin groups, each checked against its chosen plugin class's own ``Config``
-(graspal.schema). Ranges are checked in ``__post_init__``.
+(graspal.schema), then Lightning's groups in lightning-hydra-template's manner (``trainer``,
+``logger``, ``callbacks``: nodes with ``_target_``, checked when the run is planned). Ranges are
+checked in ``__post_init__``.
 """
 
 from __future__ import annotations
@@ -29,11 +31,16 @@ def root_config(stages: Mapping[str, Stage]) -> type:
     chosen = [name for name, stage in stages.items() if stage.default]
     return make_dataclass("RootConfig", [
         ("seed", int, field(default=0)),  # seeds trials, labels' frame choice, network init and queries
+        ("task_name", str, field(default="graspal")),  # names the run: its output directory, logs and report
+        ("tags", list[str], field(default_factory=list)),  # labels of the run in its manifest, logs and report
         ("stages", list[str], field(default_factory=lambda: list(chosen))),  # which stages to run
         ("from_run", Optional[str], field(default=None)),  # an earlier run whose artifacts later stages may read
         ("fabric", FabricConfig, field(default_factory=FabricConfig)),
         *((name, stage.Config, field(default_factory=stage.Config)) for name, stage in stages.items() if stage.Config),
         *((group, Any, field(default=None)) for group in PLUGIN_GROUPS),
+        ("trainer", Any, field(default=None)),  # Lightning Trainer options of the train stage (trainer group)
+        ("logger", Any, field(default=None)),  # the run's Lightning loggers by name (logger group; null: none)
+        ("callbacks", Any, field(default=None)),  # Lightning callbacks of the train stage by name (callbacks group)
     ])
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from graspal import schema
 from graspal.config import FabricConfig
@@ -109,21 +109,25 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
 
 
 def make_fabric(cfg: DictConfig, root: Path) -> Any:
-    """Lightning Fabric: device placement (GPU when present), precision, seeding and CSV logging."""
-    from lightning.fabric import Fabric
-    from lightning.fabric.loggers import CSVLogger
+    """Lightning Fabric: device placement (GPU when present), precision, seeding, and the run's loggers
+    (graspal.loggers, under ``<root>/logs/``), which receive the resolved config as hyperparameters.
 
+    Its cluster environment is Lightning's plain one, as the Trainer's (graspal.training.trainer says why).
+    """
+    from lightning.fabric import Fabric
+    from lightning.fabric.plugins.environments import LightningEnvironment
+
+    from graspal.loggers import build_loggers, log_config
+
+    loggers = build_loggers(cfg.get("logger"), root / "logs")
     try:
-        fabric = Fabric(
-            accelerator=cfg.fabric.accelerator,
-            devices=1,
-            precision=cfg.fabric.precision,
-            loggers=[CSVLogger(root_dir=str(root / "logs"), name="stages", version=0)],
-        )
+        fabric = Fabric(accelerator=cfg.fabric.accelerator, devices=1, precision=cfg.fabric.precision,
+                        loggers=loggers, plugins=[LightningEnvironment()])
     except (ValueError, RuntimeError) as err:  # an unknown precision, an accelerator this machine lacks
         raise ConfigError(f"fabric (accelerator={cfg.fabric.accelerator!r}, precision={cfg.fabric.precision!r}):"
                           f" {str(err).splitlines()[0]}") from None
     fabric.seed_everything(int(cfg.seed), verbose=False)
+    log_config(loggers, OmegaConf.to_container(cfg, resolve=True))
     return fabric
 
 
@@ -136,6 +140,8 @@ def run_pipeline(
     ``options`` (plugin group -> option chosen) and ``overrides`` are the command line's, recorded with
     each stage the run makes, so that the report names what ran as the command named it.
     """
+    from graspal.loggers import log_row  # Lightning: loaded when a run starts, not by `graspal --help`
+
     run = RunDir(root)
     plans = plan(cfg, run, stages, backend_options or [])
     fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
@@ -148,6 +154,7 @@ def run_pipeline(
             continue
         log.info("stage %s: starting (inputs: %s)", name, {k: str(v) for k, v in p.inputs.items()} or "none")
         p.record.options, p.record.overrides = dict(options or {}), list(overrides or [])
+        p.record.task_name, p.record.tags = str(cfg.task_name), [str(t) for t in cfg.tags]
         run.write(name, p.record)
         start = time.perf_counter()
         ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))
@@ -155,9 +162,7 @@ def run_pipeline(
         p.record.status, p.record.metrics = "done", metrics
         p.record.seconds = round(time.perf_counter() - start, 3)
         run.write(name, p.record)
-        numeric = {f"{name}/{k}": v for k, v in metrics.items() if isinstance(v, (int, float))}
-        if numeric:
-            fabric.log_dict(numeric)
+        log_row(fabric, {f"{name}/{k}": v for k, v in metrics.items() if isinstance(v, (int, float))})
         log.info("stage %s: done in %.1f s %s", name, p.record.seconds, metrics)
         results[name] = metrics
     for logger in fabric.loggers:

@@ -34,6 +34,8 @@ class StageRecord:
     seconds: float = 0.0
     options: dict[str, str] = field(default_factory=dict)  # plugin group -> the option the command chose ("ee")
     overrides: list[str] = field(default_factory=list)  # the command line's overrides ("motivator.lookahead=head")
+    task_name: str = ""  # the run's task_name ("graspal" unless the command named it)
+    tags: list[str] = field(default_factory=list)  # the run's tags (tags=[a,b])
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:

@@ -20,7 +20,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 SMALL_QUERY = ["query.budget=13", "query.subset_size=6", "query.evaluation_size=4", "query.batch_size=16",
                "query.initial_steps=5", "query.steps=1"]
-SMALL_TRAIN = ["train.epochs=2", "train.batch_size=32"]
+SMALL_TRAIN = ["trainer.max_epochs=2", "train.batch_size=32"]
 
 
 def compose_run(overrides: list[str] | None = None) -> DictConfig:

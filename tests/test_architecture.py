@@ -37,7 +37,7 @@ FLOORS: dict[str, tuple[str, ...]] = {
     # the command lines, the Python API and the package face that exports it. Only this floor may import
     # hydra or omegaconf.
     "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.rundir", "graspal.orchestrator",
-            "graspal.stage",
+            "graspal.stage", "graspal.loggers", "graspal.trainer_groups",
             "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
             "graspal.diagnostics.cli", "graspal.api", "graspal"),
 }

@@ -48,7 +48,7 @@ def test_quick_presets_run_end_to_end_and_report_every_table(tmp_path: Path, col
                       cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     out = run_graspal("-m", "+experiment=wong2016_quick", f"from_run={collected}", f"hydra.sweep.dir={trains}",
-                      "train.epochs=2", "train.batch_size=32", cwd=tmp_path)
+                      "trainer.max_epochs=2", "train.batch_size=32", cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     assert len(expand_multirun(queries)) == 12 and len(expand_multirun(trains)) == 3
     rep = run_graspal("report", str(queries), str(trains), "--out", str(tmp_path / "report"), cwd=tmp_path)

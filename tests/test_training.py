@@ -10,7 +10,10 @@ Training boxes have widths 10, 16, 26 px; the novel test boxes 13 and 20 px.
 from __future__ import annotations
 
 import csv
+import functools
 import json
+
+import lightning as L
 
 import numpy as np
 import pytest
@@ -19,7 +22,7 @@ from omegaconf import OmegaConf
 
 from graspal import artifacts
 from graspal.networks.conv import ConvNet
-from graspal.orchestrator import StageContext
+from graspal.orchestrator import StageContext, make_fabric
 from graspal.pool import Pool
 from graspal.rundir import RunDir
 from graspal.samples import Samples
@@ -76,8 +79,14 @@ def small_net(seed: int = 0, **overrides) -> ConvNet:
     return ConvNet(ConvNet.Config(**{**config, **overrides}), seed=seed)
 
 
-def adam(epochs: int, lr: float = 1e-3, **overrides) -> TrainConfig:
-    return TrainConfig(epochs=epochs, batch_size=32, optimizer=OptimizerConfig(name="adam", lr=lr), **overrides)
+def adam(lr: float = 1e-3, **overrides) -> TrainConfig:
+    return TrainConfig(batch_size=32, optimizer=OptimizerConfig(name="adam", lr=lr), **overrides)
+
+
+def epochs(n: int) -> functools.partial:
+    """A Trainer of ``n`` epochs on the CPU, as the trainer group's default would make it."""
+    return functools.partial(L.Trainer, max_epochs=n, accelerator="cpu", log_every_n_steps=10,
+                             enable_model_summary=False)
 
 
 def same_weights(a: torch.nn.Module, b: torch.nn.Module) -> bool:
@@ -97,7 +106,7 @@ def data() -> dict[str, Samples]:
 @pytest.fixture(scope="module")
 def trained(data, tmp_path_factory) -> tuple[ConvNet, object]:
     net = small_net()
-    result = fit(net, data["train"], data["val"], adam(10), tmp_path_factory.mktemp("train"), seed=0)
+    result = fit(net, data["train"], data["val"], adam(), tmp_path_factory.mktemp("train"), seed=0, trainer=epochs(10))
     return net, result
 
 
@@ -139,8 +148,6 @@ def test_run_directory_holds_checkpoints_metrics_plot_and_logs(trained) -> None:
     assert float(rows[-1]["train_loss"]) < float(rows[0]["train_loss"])
     assert result.best_heldout_accuracy == max(float(r["val_accuracy"]) for r in rows)
     assert (out / "val_accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (out / "logs" / "csv" / "metrics.csv").is_file()
-    assert any((out / "logs" / "tensorboard").glob("events.out.tfevents.*"))
     record = (out / "checkpoint.json").read_text()
     assert '"architecture": "conv3"' in record and '"seed": 0' in record
     for name in ("best.ckpt", "last.ckpt"):
@@ -176,26 +183,26 @@ def test_same_seed_gives_the_same_weights_bit_for_bit(data, tmp_path) -> None:
     nets = [small_net(seed=5, dropout=0.3) for _ in range(3)]
     global_rng = torch.random.get_rng_state()
     for net, (name, seed) in zip(nets, [("a", 11), ("b", 11), ("c", 12)]):
-        fit(net, train, val, adam(2), tmp_path / name, seed=seed)
+        fit(net, train, val, adam(), tmp_path / name, seed=seed, trainer=epochs(2))
     assert torch.equal(torch.random.get_rng_state(), global_rng)  # all randomness came from the seeds
     assert same_weights(nets[0], nets[1])
     assert not same_weights(nets[0], nets[2])
-    assert (tmp_path / "a" / "metrics.csv").read_text() == (tmp_path / "b" / "metrics.csv").read_text()
+    assert artifacts.METRICS.at(tmp_path / "a").read_text() == artifacts.METRICS.at(tmp_path / "b").read_text()
 
 
 def test_resumed_run_equals_uninterrupted_run_and_rerun_is_idempotent(data, tmp_path) -> None:
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     whole, resumed = small_net(seed=1, dropout=0.3), small_net(seed=1, dropout=0.3)
-    fit(whole, train, val, adam(3), tmp_path / "whole", seed=4)
-    fit(small_net(seed=1, dropout=0.3), train, val, adam(1), tmp_path / "resumed", seed=4)  # "killed" after epoch 1
-    result = fit(resumed, train, val, adam(3), tmp_path / "resumed", seed=4)
+    fit(whole, train, val, adam(), tmp_path / "whole", seed=4, trainer=epochs(3))
+    fit(small_net(seed=1, dropout=0.3), train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(1))  # "killed" after epoch 1
+    result = fit(resumed, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(3))
     assert same_weights(whole, resumed)
-    assert (tmp_path / "whole" / "metrics.csv").read_text() == (tmp_path / "resumed" / "metrics.csv").read_text()
+    assert artifacts.METRICS.at(tmp_path / "whole").read_text() == artifacts.METRICS.at(tmp_path / "resumed").read_text()
     again = small_net(seed=1, dropout=0.3)
-    assert fit(again, train, val, adam(3), tmp_path / "resumed", seed=4).history == result.history
+    assert fit(again, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(3)).history == result.history
     assert same_weights(again, whole)
     with pytest.raises(ValueError, match=r"holds another run.*seed: checkpoint 4, this run 5"):
-        fit(small_net(seed=1, dropout=0.3), train, val, adam(3), tmp_path / "resumed", seed=5)
+        fit(small_net(seed=1, dropout=0.3), train, val, adam(), tmp_path / "resumed", seed=5, trainer=epochs(3))
 
 
 def test_k_sum_decides_by_summed_probability_not_by_vote() -> None:
@@ -274,18 +281,16 @@ def test_optimisers_are_the_papers_and_lr_follows_the_chosen_one() -> None:
 
 def test_proposed_train_yaml_is_accepted() -> None:
     config = to_schema(TrainConfig, OmegaConf.create(TRAIN_YAML), "train")
-    assert config.subsample == 0.25 and config.optimizer.learning_rate == 1e-5 and config.epochs == 250
+    assert config.subsample == 0.25 and config.optimizer.learning_rate == 1e-5 and config.checkpoint_every == 10
 
 
 TRAIN_YAML = """
-epochs: 250
 batch_size: 128
 optimizer: {name: rmsprop, lr: null, alpha: 0.99, eps: 1.0e-8, weight_decay: 0.0}
 subsample: 0.25
 val_fraction: 0.2
 predictions_per_trial: 5
 eval_batch_size: 256
-log_every_n_steps: 10
 class_balance: false
 patience: 0
 checkpoint_every: 10
@@ -338,7 +343,7 @@ def test_no_better_than_the_base_rate_is_said_in_words() -> None:
     assert learned_nothing("x", Scores.of(y, y)) is None
 
 
-def stage_context(tmp_path, train: Samples, test: Samples, **settings) -> StageContext:
+def stage_context(tmp_path, train: Samples, test: Samples, max_epochs: int, **settings) -> StageContext:
     """The train stage's context over a label directory holding ``train`` and ``test``, on the CPU."""
     label = tmp_path / "label"
     label.mkdir()
@@ -346,16 +351,18 @@ def stage_context(tmp_path, train: Samples, test: Samples, **settings) -> StageC
     artifacts.write_samples(label, "test", test)
     network = {"_target_": "graspal.networks.conv.ConvNet", "conv_layers": 1, "input_height": SIZE[0],
                "input_width": SIZE[1], "depth_min": 0.5, "depth_max": 1.5, "hidden": 64}
-    cfg = OmegaConf.create({"seed": 0, "fabric": {"accelerator": "cpu", "precision": "32-true"}, "network": network})
+    trainer = {"_target_": "lightning.pytorch.Trainer", "max_epochs": max_epochs, "accelerator": "cpu"}
+    cfg = OmegaConf.create({"seed": 0, "fabric": {"accelerator": "cpu", "precision": "32-true"}, "network": network,
+                            "trainer": trainer})
     out = tmp_path / "train"
     out.mkdir()
-    return StageContext(cfg, RunDir(tmp_path), out, {"label": label}, None, adam(**settings))
+    return StageContext(cfg, RunDir(tmp_path), out, {"label": label}, make_fabric(cfg, tmp_path), adam(**settings))
 
 
 def test_train_stage_names_its_metrics_and_warns_when_one_class_is_all_it_predicts(data, tmp_path) -> None:
     train = data["train"].subset(np.arange(400))
     train.y = np.where(train.trial < 4, 1, 0)  # 4 trials of γ = 1 in 80: the majority is all it learns
-    headline = Train().run(stage_context(tmp_path, train, data["novel"], epochs=2))
+    headline = Train().run(stage_context(tmp_path, train, data["novel"], max_epochs=2))
     summary = json.loads(artifacts.TRAIN_SUMMARY.of_run(tmp_path).read_text())
     read = artifacts.read_train_summary(tmp_path / "train")
     assert read.network == "ConvNet" and read.warnings == tuple(summary["warnings"])  # no option named: the class
@@ -376,30 +383,30 @@ def test_early_stopping_ends_a_flat_run_and_a_resumed_run_stops_where_it_would(d
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     flat = dict(lr=1e-12, patience=2)  # predictions never change: held-out accuracy is flat from epoch 1
     whole = small_net(seed=1)
-    result = fit(whole, train, val, adam(10, **flat), tmp_path / "whole", seed=4)
+    result = fit(whole, train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(10))
     assert (result.epochs_trained, result.stopped_early, result.best_epoch) == (3, True, 1)
     assert len(torch.load(result.last_checkpoint, weights_only=True)["graspal"]["history"]) == 3
-    fit(small_net(seed=1), train, val, adam(2, **flat), tmp_path / "resumed", seed=4)  # "killed" after epoch 2
+    fit(small_net(seed=1), train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(2))  # "killed" after epoch 2
     resumed = small_net(seed=1)
-    assert fit(resumed, train, val, adam(10, **flat), tmp_path / "resumed", seed=4).history == result.history
+    assert fit(resumed, train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(10)).history == result.history
     assert same_weights(resumed, whole)
     again = small_net(seed=7)
-    assert fit(again, train, val, adam(20, **flat), tmp_path / "whole", seed=4).epochs_trained == 3  # stays stopped
+    assert fit(again, train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(20)).epochs_trained == 3  # stays stopped
     assert same_weights(again, whole)
 
 
 def test_resume_from_a_sparse_last_checkpoint_equals_the_uninterrupted_run(data, tmp_path) -> None:
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     whole, resumed = small_net(seed=2), small_net(seed=2)
-    fit(whole, train, val, adam(5, checkpoint_every=2), tmp_path / "whole", seed=3)
-    first = fit(small_net(seed=2), train, val, adam(3, checkpoint_every=2), tmp_path / "resumed", seed=3)
+    fit(whole, train, val, adam(checkpoint_every=2), tmp_path / "whole", seed=3, trainer=epochs(5))
+    first = fit(small_net(seed=2), train, val, adam(checkpoint_every=2), tmp_path / "resumed", seed=3, trainer=epochs(3))
     assert len(torch.load(first.last_checkpoint, weights_only=True)["graspal"]["history"]) == 3  # the last epoch
-    fit(resumed, train, val, adam(5, checkpoint_every=4), tmp_path / "resumed", seed=3)  # may change on resume
+    fit(resumed, train, val, adam(checkpoint_every=4), tmp_path / "resumed", seed=3, trainer=epochs(5))  # may change on resume
     assert same_weights(whole, resumed)
-    assert (tmp_path / "whole" / "metrics.csv").read_text() == (tmp_path / "resumed" / "metrics.csv").read_text()
+    assert artifacts.METRICS.at(tmp_path / "whole").read_text() == artifacts.METRICS.at(tmp_path / "resumed").read_text()
     best = torch.load(tmp_path / "whole" / "best.ckpt", weights_only=True)
     assert "optimizer_states" not in best and best["graspal"]["history"][-1]["epoch"] == fit(
-        small_net(seed=2), train, val, adam(5, checkpoint_every=2), tmp_path / "whole", seed=3).best_epoch
+        small_net(seed=2), train, val, adam(checkpoint_every=2), tmp_path / "whole", seed=3, trainer=epochs(5)).best_epoch
 
 
 def test_class_balance_weighs_both_classes_alike(data, tmp_path) -> None:
@@ -411,7 +418,7 @@ def test_class_balance_weighs_both_classes_alike(data, tmp_path) -> None:
     predicted = {}
     for balance in (False, True):
         net = small_net(seed=3)
-        fit(net, imbalanced, data["val"], adam(3, class_balance=balance), tmp_path / str(balance), seed=0)
+        fit(net, imbalanced, data["val"], adam(class_balance=balance), tmp_path / str(balance), seed=0, trainer=epochs(3))
         predicted[balance] = float(probabilities(net, imbalanced).argmax(1).double().mean())
     assert predicted[True] > predicted[False]
 

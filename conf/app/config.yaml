@@ -5,6 +5,9 @@ defaults:
   - controller: grasp
   - network: conv3
   - motivator: random
+  - trainer: default          # Lightning's groups, in lightning-hydra-template's manner
+  - logger: csv               # logger=tensorboard, logger=[csv,tensorboard], logger=null
+  - callbacks: none
   - _self_
 
 # The main job's sizes: a demo that finishes in a few minutes on a 2-core laptop. The papers' sizes
@@ -17,9 +20,10 @@ collect:
   trials: 300
   workers: 0                # one per core, at most the backend's (the ROS bridge drives one robot)
 train:
-  epochs: 15
   patience: 4
   optimizer: {name: adam, lr: 3.0e-4}
+trainer:
+  max_epochs: 15
 query:
   budget: 35                # |L|: the initial 10 and 25 queries
   subset_size: 100

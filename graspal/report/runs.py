@@ -34,6 +34,8 @@ class Job:
     network: str | None  # the network option (else its class's name), with the job's own train.* overrides,
     # e.g. "conv3 trials=300", so that a sweep over the training set's size compares them
     seed: int | None
+    task_name: str = ""  # the run's task_name and tags, as its manifest records them
+    tags: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -139,8 +141,8 @@ def _load_train(path: Path) -> TrainRun:
     network = " ".join([summary.network, *_option_overrides(record, "train")])
     epoch, acc = artifacts.read_metrics(path / "train")
     novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
-    return TrainRun(Job(path, None, network, _seed(path, record)), epoch, acc, novel, summary.scores,
-                    summary.warnings)
+    return TrainRun(Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags)), epoch, acc,
+                    novel, summary.scores, summary.warnings)
 
 
 def _load_query(path: Path) -> QueryRun:
@@ -155,7 +157,8 @@ def _load_query(path: Path) -> QueryRun:
         raise ArtifactError(f"{CURVE.of_run(path)}: {err}") from None
     train = record.inputs.get("train")
     asymptote = artifacts.read_train_summary(Path(train)).asymptote if train else None
-    return QueryRun(Job(path, motivator, None, summary.seed), curve, asymptote, _arms(path, rows))
+    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags))
+    return QueryRun(job, curve, asymptote, _arms(path, rows))
 
 
 def _arms(path: Path, rows: Sequence[artifacts.CurveRow]) -> tuple[str, ...] | None:
@@ -172,7 +175,7 @@ def _arms(path: Path, rows: Sequence[artifacts.CurveRow]) -> tuple[str, ...] | N
 def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     """Read every job dir; what cannot be used becomes a :class:`Problem` instead of an error.
 
-    *missing*: a job lacks ``query/curve.csv``, ``train/metrics.csv`` or ``train/novel_objects.csv``
+    *missing*: a job lacks ``query/curve.csv``, ``train/epochs.csv`` or ``train/novel_objects.csv``
     that a job beside it (same parent: the same multirun sweep) has, or lacks the curve or the
     metrics while its ``query/`` or ``train/`` directory exists (the stage started, never finished).
     *partial*: a curve with fewer queries than the longest; left out of every comparison.

@@ -304,10 +304,13 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     order = paper_order(names)
     episodes = {n: [r for r in sweep.query if r.job.motivator == n] for n in order}
 
+    jobs = [r.job for r in (*sweep.query, *sweep.train)]
+    tasks, tags = sorted({j.task_name for j in jobs if j.task_name}), sorted({t for j in jobs for t in j.tags})
     rep.add(Heading(TITLE, 1), Paragraph(
         f"Written from the recorded runs alone: {len(dirs)} job dir(s), {len(sweep.query)} complete "
         f"episode(s) of {len(order)} motivator(s), {len(sweep.train)} training run(s), "
-        f"{len(problems)} problem(s) listed under Runs."))
+        f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
+        + (f" Tags: {', '.join(tags)}." if tags else "")))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
         _query_sections(rep, episodes, chosen, test)

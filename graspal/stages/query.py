@@ -18,6 +18,8 @@ from graspal.query import QueryConfig, run_episode
 from graspal.query.sources import LiveSource
 from graspal.stage import Stage, StageContext
 
+CURVE_LOGGED = ("accuracy", "labelled", "selection_s", "robot_s", "update_s")  # curve.csv columns the loggers get
+
 
 def is_live(cfg: DictConfig, settings: QueryConfig) -> bool:
     """Whether queries run on the robot: mode live, or auto with a live backend chosen."""
@@ -46,7 +48,8 @@ class Query(Stage):
         return self.sections if is_live(cfg, settings) else tuple(k for k in self.sections if k not in robot)
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
-        from graspal.report.figures import episode_curve  # matplotlib: loaded when the stage runs
+        from graspal.loggers import log_row  # Lightning, matplotlib: loaded when the stage runs
+        from graspal.report.figures import episode_curve
 
         settings: QueryConfig = ctx.settings
         train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", "test"))
@@ -62,6 +65,7 @@ class Query(Stage):
                 if row.query > 0:
                     bar.update(1)
                 show(bar, acc=row.accuracy, s_per_query=row.selection_s + row.robot_s + row.update_s)
+                log_row(ctx.fabric, {f"query/{k}": float(getattr(row, k)) for k in CURVE_LOGGED}, step=row.query)
 
             source = None
             if live:

@@ -18,6 +18,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from omegaconf import DictConfig
+
 from graspal import artifacts
 from graspal.samples import Samples
 from graspal.stage import Stage, StageContext
@@ -34,12 +36,19 @@ class Train(Stage):
 
     name = "train"
     after = ("label",)
-    sections = ("seed", "fabric", "network", "train")
+    sections = ("seed", "fabric", "network", "train", "trainer", "callbacks")
     inputs = ("label",)
     Config = TrainConfig
 
+    def check(self, cfg: DictConfig, settings: TrainConfig) -> None:
+        from graspal.trainer_groups import build_callbacks, check_trainer  # Lightning: loaded when a run is planned
+
+        check_trainer(cfg.get("trainer"))
+        build_callbacks(cfg.get("callbacks"))
+
     def run(self, ctx: StageContext) -> dict[str, Any]:
-        from graspal.training.fit import fit  # Lightning: loaded when the stage runs, not by `graspal --help`
+        from graspal.trainer_groups import build_callbacks, trainer_factory  # Lightning: loaded when the stage runs
+        from graspal.training.fit import fit
 
         settings: TrainConfig = ctx.settings
         seed = int(ctx.cfg.seed)
@@ -48,8 +57,8 @@ class Train(Stage):
         train, val = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
         inputs, warnings = input_check(network, train)
-        result = fit(network, train, val, settings, ctx.out, seed,
-                     accelerator=ctx.cfg.fabric.accelerator, precision=ctx.cfg.fabric.precision)
+        result = fit(network, train, val, settings, ctx.out, seed, trainer=trainer_factory(ctx.cfg.trainer),
+                     loggers=ctx.fabric.loggers, callbacks=build_callbacks(ctx.cfg.get("callbacks")))
         load_weights(network, result.best_checkpoint)
 
         def scores(samples: Samples) -> Scores:

@@ -46,9 +46,9 @@ def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:
 
 @dataclass
 class TrainConfig:
-    """How the train stage fits a network to the labelled training set (001 §II-C–§IV)."""
+    """How the train stage fits a network to the labelled training set (001 §II-C–§IV); the Trainer's own
+    options (``max_epochs``, ``log_every_n_steps``, …) are the ``trainer`` group's."""
 
-    epochs: int = 250  # passes over the training set (001 §IV: validation accuracy levels off by 250)
     batch_size: int = 128  # minibatch size (neither paper gives one; B = 128 of 000 §IV-D)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)  # the update rule
     trials: Optional[int] = None  # use the first N labelled training-object trials (by id); null: all of them
@@ -56,13 +56,11 @@ class TrainConfig:
     val_fraction: float = 0.2  # share of training trials the stage holds out for validation (split_by_trial)
     predictions_per_trial: int = 5  # K frames whose summed predictions decide a trial (001 §III)
     eval_batch_size: int = 256  # forward batch size for validation and prediction
-    log_every_n_steps: int = 10  # how often step metrics reach the CSV and TensorBoard logs
     class_balance: bool = False  # weight the cross-entropy by inverse class frequency of the training set
     patience: int = 0  # stop after this many epochs without a better held-out accuracy; 0: train every epoch
     checkpoint_every: int = 10  # last.ckpt every this many epochs (and at the last); best.ckpt on each improvement
 
     def __post_init__(self) -> None:
-        require(self.epochs > 0, "epochs", self.epochs, "a positive integer")
         require(self.batch_size > 0, "batch_size", self.batch_size, "a positive integer")
         require(self.trials is None or self.trials >= 2, "trials", self.trials,
                 "null (all) or at least 2 training-object trials (some are held out)")
@@ -71,7 +69,6 @@ class TrainConfig:
         require(self.predictions_per_trial > 0, "predictions_per_trial", self.predictions_per_trial,
                 "a positive integer")
         require(self.eval_batch_size > 0, "eval_batch_size", self.eval_batch_size, "a positive integer")
-        require(self.log_every_n_steps > 0, "log_every_n_steps", self.log_every_n_steps, "a positive integer")
         require(isinstance(self.class_balance, bool), "class_balance", self.class_balance, "true or false")
         require(isinstance(self.patience, int) and self.patience >= 0, "patience", self.patience,
                 "a non-negative number of epochs (0: no early stopping)")

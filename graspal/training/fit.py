@@ -7,14 +7,17 @@
 - ``best.ckpt``: the weights of the epoch with the highest held-out accuracy (earliest on ties), written
   when an epoch improves on it (weights and record only); ``last.ckpt``: the whole training state, every
   ``checkpoint_every`` epochs and after the last epoch; each holds the run record and the history;
-- ``metrics.csv`` (``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1; ``val_*``: the held-out
-  training-object trials, per sample), written with each ``last.ckpt``, and ``val_accuracy.png``;
-- ``logs/csv/`` and ``logs/tensorboard/``: Lightning's CSV and TensorBoard logs (step losses too).
+- ``epochs.csv`` (artifacts.METRICS: ``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1;
+  ``val_*``: the held-out training-object trials, per sample), written with each ``last.ckpt``, and
+  ``val_accuracy.png``.
+
+The Trainer is built from ``trainer`` (the user's options, graspal.training.trainer) with the run's
+``loggers``, which receive the same rows (epoch counted from 1) and the losses every ``log_every_n_steps``.
 
 Early stopping (``patience`` > 0) ends training after ``patience`` epochs without a better held-out
 accuracy. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
-config (``epochs`` may grow; a run that stopped early stays stopped); the resumed run's weights equal the
-uninterrupted run's on the CPU, because shuffling and dropout draw from (seed, epoch) and the epochs
+config (``max_epochs`` may grow; a run that stopped early stays stopped); the resumed run's weights equal
+the uninterrupted run's on the CPU, because shuffling and dropout draw from (seed, epoch) and the epochs
 after ``last.ckpt`` are trained again. A directory holding another run is refused.
 """
 
@@ -26,10 +29,11 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import lightning as L
 import numpy as np
-from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
+from lightning.pytorch.loggers import Logger
 from torch import nn
 from tqdm import tqdm
 
@@ -43,12 +47,14 @@ from graspal.training.config import TrainConfig
 from graspal.training.data import loader, subsample_frames
 from graspal.training.module import GraspModule, balance_weights
 from graspal.training.plot import plot_val_accuracy
+from graspal.training.trainer import TrainerFactory, build_trainer
 
-RESUMABLE = ("epochs", "eval_batch_size", "log_every_n_steps", "checkpoint_every")  # may change on resume
-# Lightning's advice that does not apply here (data in memory; a resumed run reuses its directory),
-# and its own deprecated use of torch's pytree LeafSpec.
-QUIET = (".*does not have many workers.*", ".*smaller than the logging interval.*",
-         ".*exists and is not empty.*", ".*LeafSpec.*")
+RESUMABLE = ("eval_batch_size", "checkpoint_every")  # may change on resume (and the Trainer's max_epochs)
+# Lightning's advice that does not apply here: data in memory; `srun` from the probe for Slurm's own
+# resume checkpoint that Trainer.fit makes whatever the cluster environment (graspal.training.trainer);
+# and Lightning's own deprecated use of torch's pytree LeafSpec.
+QUIET = (".*does not have many workers.*", ".*smaller than the logging interval.*", ".*`srun` command is available.*",
+         ".*LeafSpec.*")
 
 
 @dataclass
@@ -58,10 +64,10 @@ class FitResult:
     out_dir: Path
     best_checkpoint: Path
     last_checkpoint: Path
-    history: list[dict]  # one row per epoch, as metrics.csv
+    history: list[dict]  # one row per epoch, as epochs.csv
     best_epoch: int  # epoch (from 1) of best_checkpoint
     best_heldout_accuracy: float  # its accuracy on the held-out training-object trials, per sample
-    epochs_trained: int  # epochs in history: ``epochs``, or fewer when early stopping ended the run
+    epochs_trained: int  # epochs in history: ``max_epochs``, or fewer when early stopping ended the run
     stopped_early: bool
     train_size: int  # training samples after subsampling
     val_size: int  # held-out samples after subsampling
@@ -85,15 +91,26 @@ def stops(history: list[dict], patience: int) -> bool:
 
 
 class Epochs(L.Callback):
-    """At each epoch's end: best.ckpt on improvement, early stopping, last.ckpt and metrics.csv every
-    ``checkpoint_every`` epochs and at the last, the progress bar.
+    """At each epoch's end: best.ckpt on improvement, early stopping, last.ckpt and epochs.csv every
+    ``checkpoint_every`` epochs and at the last, the progress bar (shown while the Trainer fits).
 
     Runs in ``on_train_epoch_end`` (after validation), where Lightning's own checkpoints are taken, so a
     run resumed from last.ckpt starts at the next epoch. Its state is the module's history alone.
     """
 
-    def __init__(self, out_dir: Path, config: TrainConfig, bar: tqdm) -> None:
-        self.out_dir, self.config, self.bar = out_dir, config, bar
+    def __init__(self, out_dir: Path, config: TrainConfig) -> None:
+        self.out_dir, self.config = out_dir, config
+        self.bar: tqdm | None = None
+
+    def on_fit_start(self, trainer: L.Trainer, module: GraspModule) -> None:
+        self.bar = progress(total=trainer.max_epochs, desc="train", unit="epoch")
+
+    def on_fit_end(self, trainer: L.Trainer, module: GraspModule) -> None:
+        self.bar.close()
+
+    def on_exception(self, trainer: L.Trainer, module: GraspModule, exception: BaseException) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
     def on_train_epoch_end(self, trainer: L.Trainer, module: GraspModule) -> None:
         history = module.history
@@ -144,15 +161,17 @@ def _resume_from(last: Path, record: dict, epochs: int) -> list[dict] | None:
         raise InputError(f"{last.parent}: holds another run, refusing to resume or overwrite it "
                          f"(use a fresh directory); differs in {'; '.join(diffs)}")
     if len(stored["history"]) > epochs:
-        raise InputError(f"{last}: already trained {len(stored['history'])} epochs, more than epochs={epochs}")
+        raise InputError(f"{last}: already trained {len(stored['history'])} epochs,"
+                         f" more than trainer.max_epochs={epochs}")
     return list(stored["history"])
 
 
 def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, out_dir: Path, seed: int, *,
-        accelerator: str = "auto", precision: str = "32-true") -> FitResult:
+        trainer: TrainerFactory, loggers: Sequence[Logger] = (), callbacks: Sequence[L.Callback] = ()) -> FitResult:
     """Train ``network`` on ``train``, validating on ``val`` each epoch (both subsampled per ``config.subsample``).
 
-    ``accelerator`` and ``precision`` are the run's Fabric settings (a GPU when present under "auto").
+    ``trainer`` makes a Trainer from graspal's own settings (graspal.training.trainer), e.g.
+    ``functools.partial(lightning.pytorch.Trainer, max_epochs=10)``; ``loggers`` and ``callbacks`` join it.
     """
     start = time.perf_counter()
     out_dir = Path(out_dir)
@@ -163,16 +182,19 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         raise InputError("fit: the validation set is empty")
     if len(train) == 0:
         raise InputError("fit: the training set is empty")
+    lightning = build_trainer(trainer, loggers, [*callbacks, Epochs(out_dir, config)], out_dir)
+    epochs = lightning.max_epochs
+    if not (isinstance(epochs, int) and epochs > 0):
+        raise InputError(f"fit: trainer max_epochs={epochs!r}; expected a positive number of epochs")
     record = run_record(network, train, val, config, seed)
     last = out_dir / "last.ckpt"
-    stored = _resume_from(last, record, config.epochs)
+    stored = _resume_from(last, record, epochs)
     write_json(out_dir / "checkpoint.json", record)
-    if stored is not None and (len(stored) == config.epochs or stops(stored, config.patience)):
+    if stored is not None and (len(stored) == epochs or stops(stored, config.patience)):
         history = stored  # finished before: nothing left to train
         load_weights(network, last)
     else:
-        history = _train(network, train, val, config, out_dir, seed, record, last if stored else None,
-                         accelerator, precision)
+        history = _train(network, train, val, config, seed, record, last if stored else None, lightning)
     write_metrics(out_dir, history)
     name = record["network"]["signature"].get("architecture", record["network"]["target"])
     plot_val_accuracy({name: history}, out_dir / "val_accuracy.png")
@@ -185,37 +207,20 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         best_epoch=int(top["epoch"]),
         best_heldout_accuracy=float(top["val_accuracy"]),
         epochs_trained=len(history),
-        stopped_early=len(history) < config.epochs,
+        stopped_early=len(history) < epochs,
         train_size=len(train),
         val_size=len(val),
         seconds=time.perf_counter() - start,
     )
 
 
-def _train(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, out_dir: Path, seed: int,
-           record: dict, resume: Path | None, accelerator: str, precision: str) -> list[dict]:
+def _train(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, seed: int, record: dict,
+           resume: Path | None, trainer: L.Trainer) -> list[dict]:
     """Lightning's fit from scratch or from ``resume``; the history of every epoch."""
     train_pool = Pool.of(train)
     weights = balance_weights(train_pool.y) if config.class_balance else None
     module = GraspModule(network, config.optimizer, seed, record, weights)
-    bar = progress(total=config.epochs, desc="train", unit="epoch")
-    trainer = L.Trainer(
-        max_epochs=config.epochs,
-        accelerator=accelerator,
-        precision=precision,
-        devices=1,
-        logger=[CSVLogger(out_dir, name="logs", version="csv"),
-                TensorBoardLogger(out_dir, name="logs", version="tensorboard", default_hp_metric=False)],
-        callbacks=[Epochs(out_dir, config, bar)],
-        enable_checkpointing=False,  # Epochs writes best.ckpt and last.ckpt
-        default_root_dir=out_dir,
-        num_sanity_val_steps=0,
-        log_every_n_steps=config.log_every_n_steps,
-        use_distributed_sampler=False,
-        enable_progress_bar=False,
-        enable_model_summary=False,
-    )
-    with warnings.catch_warnings(), bar:
+    with warnings.catch_warnings():
         for message in QUIET:
             warnings.filterwarnings("ignore", message=message)
         trainer.fit(

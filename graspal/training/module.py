@@ -31,7 +31,8 @@ class GraspModule(L.LightningModule):
     Randomness: dropout masks come from a generator reseeded from (seed, epoch) at every epoch,
     so a resumed run repeats the uninterrupted one. ``history`` holds one row per finished epoch
     (epoch counted from 1, mean train loss, val loss, val accuracy) and travels in checkpoints
-    with ``record`` (the run's network/config record, plain types only).
+    with ``record`` (the run's network/config record, plain types only). The loggers receive each
+    row and every step's loss with ``epoch`` counted from 1 as well (Lightning's own counts from 0).
     """
 
     def __init__(self, network: nn.Module, optimizer: OptimizerConfig, seed: int, record: dict,
@@ -46,6 +47,7 @@ class GraspModule(L.LightningModule):
         self.generator = torch.Generator()
         self._train = torch.zeros(2, dtype=torch.float64)  # Σ loss·n, Σ n over the epoch
         self._val = torch.zeros(3, dtype=torch.float64)  # Σ loss·n, Σ correct, Σ n
+        self.save_hyperparameters({"seed": seed}, logger=False)  # the run's whole config reaches the loggers apart
 
     def configure_optimizers(self) -> torch.optim.Optimizer:
         return build_optimizer(self.network.parameters(), self.optimizer_config)
@@ -58,7 +60,8 @@ class GraspModule(L.LightningModule):
         z, g, s, y = batch
         loss = F.cross_entropy(self.network(z, g, s, self.generator), y, weight=self.class_weights)
         self._train += torch.tensor([loss.item() * len(y), len(y)], dtype=torch.float64)
-        self.log("train_loss_step", loss, on_step=True, on_epoch=False, batch_size=len(y))
+        self.log_dict({"train_loss_step": loss, "epoch": float(self.current_epoch + 1)}, on_step=True,
+                      on_epoch=False, batch_size=len(y))
         return loss
 
     def on_validation_epoch_start(self) -> None:
@@ -82,7 +85,7 @@ class GraspModule(L.LightningModule):
             "val_accuracy": correct / n,
         }
         self.history.append(row)
-        self.log_dict({k: float(v) for k, v in row.items() if k != "epoch"}, on_epoch=True)
+        self.log_dict({k: float(v) for k, v in row.items()}, on_epoch=True)
 
     def on_save_checkpoint(self, checkpoint: dict) -> None:
         checkpoint["graspal"] = {"format": FORMAT, **self.record, "history": list(self.history)}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def plot_val_accuracy(curves: Mapping[str, Sequence[Mapping[str, float]]], path: Path) -> Path:
-    """Write a PNG of val_accuracy per epoch for each named history (rows as in ``metrics.csv``)."""
+    """Write a PNG of val_accuracy per epoch for each named history (rows as in ``epochs.csv``)."""
     import matplotlib
 
     matplotlib.use("Agg")

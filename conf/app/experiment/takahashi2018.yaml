@@ -15,8 +15,9 @@ label:
 network:
   dropout: 0.5            # one network for every motivator; MEDO needs its dropout layer
 train:                    # step 1 also measures the asymptote: the whole training set labelled (000 §V)
-  epochs: 30
   optimizer: {name: adam}
+trainer:
+  max_epochs: 30
 query:
   mode: pool
   budget: 1000

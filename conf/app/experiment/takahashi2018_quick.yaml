@@ -10,8 +10,8 @@ defaults:
   - takahashi2018
 collect:
   trials: 120
-train:
-  epochs: 8
+trainer:
+  max_epochs: 8
 query:
   budget: 60
   subset_size: 100

@@ -10,7 +10,7 @@
 # Training recipe: 001's RMSProp (α = 1e-5, 250 epochs on a quarter of the frames) learns no better here
 # and costs ten times as long; Adam (000 §IV-B) at 3e-4 on every frame, stopped after 5 epochs without a
 # better held-out training-object accuracy, converges in 10–20 epochs. 001's optimiser stays one override
-# away: train.optimizer.name=rmsprop train.optimizer.lr=1e-5 train.epochs=250 train.subsample=0.25.
+# away: train.optimizer.name=rmsprop train.optimizer.lr=1e-5 trainer.max_epochs=250 train.subsample=0.25.
 stages: [train]
 backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexive grasp); the scene alone decides γ
   goals:
@@ -28,10 +28,11 @@ label:
   train_frames: 100        # 001 keeps every 10 Hz frame of a trial (a trial here records about 18)
   test_frames: 10
 train:
-  epochs: 30
   patience: 5
   optimizer: {name: adam, lr: 3.0e-4}
   predictions_per_trial: 5
+trainer:
+  max_epochs: 30
 hydra:
   sweeper:
     params:

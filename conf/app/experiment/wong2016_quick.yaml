@@ -8,5 +8,5 @@ collect:
   trials: 90
 label:
   train_frames: 40
-train:
-  epochs: 10
+trainer:
+  max_epochs: 10

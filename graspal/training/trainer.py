@@ -1,0 +1,51 @@
+"""The train stage's Lightning Trainer: the user's options (the ``trainer`` group) and graspal's own.
+
+The user's options reach :func:`build_trainer` as a factory (``hydra.utils.instantiate(cfg.trainer,
+_partial_=True)``, graspal.trainer_groups); graspal adds the settings in :data:`OWNED`: its loggers
+come from the ``logger`` group, its checkpoints and one validation per epoch are the train stage's,
+and it runs in one process on one device under :class:`LightningEnvironment`. The environment is
+explicit because graspal's Slurm jobs are launched by Hydra's submitit launcher, one process per job:
+Lightning's own detection would look for ``srun`` on every Trainer (and warn that it is available but
+not used), or, inside a Slurm job, take ``SLURMEnvironment`` and install its SIGUSR1 requeue handler,
+which is submitit's business there. (``Trainer.fit`` still probes for Slurm's own resume checkpoint;
+graspal resumes from last.ckpt, and fit keeps that probe's warning quiet.)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import lightning as L
+from lightning.fabric.plugins.environments import LightningEnvironment
+
+TrainerFactory = Callable[..., L.Trainer]  # the user's Trainer options, waiting for graspal's own (OWNED)
+
+_ONE_VALIDATION = "graspal validates once at each epoch's end; max_epochs and train.patience end training"
+_ONE_PROCESS = "the train stage runs in one process on one device"
+OWNED = {  # Trainer arguments graspal sets, and why
+    "logger": "choose loggers with the logger group, e.g. logger=tensorboard",
+    "callbacks": "add callbacks with the callbacks group, e.g. callbacks=lr_monitor",
+    "enable_checkpointing": "the train stage writes best.ckpt and last.ckpt (train.checkpoint_every)",
+    "default_root_dir": "the train stage writes into its own directory",
+    "enable_progress_bar": "graspal shows its own progress",
+    **dict.fromkeys(("devices", "num_nodes", "strategy", "plugins", "use_distributed_sampler"), _ONE_PROCESS),
+    **dict.fromkeys(("num_sanity_val_steps", "check_val_every_n_epoch", "val_check_interval", "limit_val_batches",
+                     "fast_dev_run", "min_epochs", "max_steps", "min_steps", "max_time"), _ONE_VALIDATION),
+}
+
+
+def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[L.Callback],
+                  out_dir: Path | None) -> L.Trainer:
+    """A fresh Trainer from the user's options (``make``) and graspal's own settings (:data:`OWNED`)."""
+    return make(
+        logger=list(loggers) or False,
+        callbacks=callbacks,
+        plugins=[LightningEnvironment()],
+        devices=1,
+        enable_checkpointing=False,
+        default_root_dir=str(out_dir) if out_dir is not None else None,
+        num_sanity_val_steps=0,
+        use_distributed_sampler=False,
+        enable_progress_bar=False,
+    )
