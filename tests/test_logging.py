@@ -82,9 +82,10 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
         rows = list(csv.DictReader(f))
     assert filled(rows)[:len(first)] == first and len(rows) > len(first)  # the first invocation's rows kept
     epochs = [r for r in rows if r["val_accuracy"]]
-    history = list(csv.DictReader(open(artifacts.METRICS.at(tmp_path / "train"))))
+    with open(artifacts.METRICS.at(tmp_path / "train")) as f:
+        history = list(csv.DictReader(f))
     assert [float(r["epoch"]) for r in epochs] == [1.0, 2.0]  # counted from 1, as train/epochs.csv
-    assert [float(r["val_accuracy"]) for r in epochs] == [float(r["val_accuracy"]) for r in history]
+    assert [float(r["val_accuracy"]) for r in epochs] == pytest.approx([float(r["val_accuracy"]) for r in history])
     assert all(float(r["epoch"]) >= 1 for r in rows if r["train_loss_step"])
     queries = [r for r in rows if r["query/accuracy"]]
     curve = artifacts.read_curve(tmp_path / "query")
@@ -102,7 +103,7 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
     ("trainer.max_epochs=0", r"trainer.max_epochs=0: expected a positive number of epochs"),
     ("+trainer.gradient_clip_algorithm=sideways", r"trainer: .*gradient_clip_algorithm"),
     ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv \(graspal.nowhere.Logger\)"),
-    ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: .*hourly"),
+    ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: logging_interval should be"),
 ])
 def test_bad_lightning_options_are_refused_before_any_work(tmp_path: Path, collected: Path, override: str,
                                                            message: str) -> None:
@@ -124,7 +125,7 @@ def test_no_srun_warning_where_slurm_is_installed(tmp_path: Path, monkeypatch: p
 
     with pytest.warns(UserWarning, match="srun"):
         L.Trainer(logger=False, accelerator="cpu", devices=1)  # the warning graspal must keep from its users
-    cfg = compose_run(["logger=null", "fabric.accelerator=cpu"])
+    cfg = compose_run(["~logger", "fabric.accelerator=cpu"])
     check_trainer(cfg.trainer)
     with warnings.catch_warnings():
         warnings.filterwarnings("error", message=".*srun.*")

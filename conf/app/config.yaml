@@ -6,7 +6,7 @@ defaults:
   - network: conv3
   - motivator: random
   - trainer: default          # Lightning's groups, in lightning-hydra-template's manner
-  - logger: csv               # logger=tensorboard, logger=[csv,tensorboard], logger=null
+  - logger: csv               # logger=tensorboard, logger=[csv,tensorboard], ~logger
   - callbacks: none
   - _self_
 
