@@ -14,11 +14,10 @@ after each fit, the fit rate the fastest of ``--repeats`` fits.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import tempfile
 import time
-
-import functools
 
 import lightning as L
 import numpy as np

@@ -194,7 +194,8 @@ def test_resumed_run_equals_uninterrupted_run_and_rerun_is_idempotent(data, tmp_
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     whole, resumed = small_net(seed=1, dropout=0.3), small_net(seed=1, dropout=0.3)
     fit(whole, train, val, adam(), tmp_path / "whole", seed=4, trainer=epochs(3))
-    fit(small_net(seed=1, dropout=0.3), train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(1))  # "killed" after epoch 1
+    killed = small_net(seed=1, dropout=0.3)
+    fit(killed, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(1))  # "killed" after epoch 1
     result = fit(resumed, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(3))
     assert same_weights(whole, resumed)
     assert artifacts.METRICS.at(tmp_path / "whole").read_text() == artifacts.METRICS.at(tmp_path / "resumed").read_text()
@@ -388,10 +389,12 @@ def test_early_stopping_ends_a_flat_run_and_a_resumed_run_stops_where_it_would(d
     assert len(torch.load(result.last_checkpoint, weights_only=True)["graspal"]["history"]) == 3
     fit(small_net(seed=1), train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(2))  # "killed" after epoch 2
     resumed = small_net(seed=1)
-    assert fit(resumed, train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(10)).history == result.history
+    continued = fit(resumed, train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(10))
+    assert continued.history == result.history
     assert same_weights(resumed, whole)
     again = small_net(seed=7)
-    assert fit(again, train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(20)).epochs_trained == 3  # stays stopped
+    stays = fit(again, train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(20))
+    assert stays.epochs_trained == 3  # a run that stopped early stays stopped
     assert same_weights(again, whole)
 
 
