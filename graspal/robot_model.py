@@ -22,3 +22,19 @@ WRIST_JOINTS = {h: (f"{h[0]}_wrist_pitch", f"{h[0]}_wrist_roll") for h in HANDS}
 HAND_LINK = {h: f"{h[0]}_hand" for h in HANDS}  # the paddle; its origin is the hand's endpoint σ
 HEAD_JOINT = "head_tilt"  # s of 000 §IV-B
 CAMERA_LINK = "camera"  # the depth camera, body axes (x forward, z up)
+
+# Named frames of Robot.link_poses() and of the recordings' transforms: the robot frame is "torso"
+# (the URDF's root), "camera" is the depth camera's optical frame (OpenCV axes: x right, y down,
+# z forward), the others are their URDF links' frames.
+WORLD_FRAME = "world"  # where the robot stands; the torso is fixed at its origin
+TORSO_FRAME = "torso"
+CAMERA_FRAME = "camera"
+HEAD_FRAME = "head"
+
+
+def hand_frame(hand: str) -> str:
+    """The named frame of a hand ("left" → "left_hand")."""
+    return f"{hand}_hand"
+
+
+FRAME_LINK = {HEAD_FRAME: "head", **{hand_frame(h): HAND_LINK[h] for h in HANDS}}  # frame → URDF link

@@ -84,6 +84,7 @@ class Frame:
     joints: np.ndarray  # joint positions at t, in Trial.joint_names order
     controller: str  # controller running at t
     state: ControllerState  # its state at t
+    poses: dict[str, np.ndarray] = field(default_factory=dict)  # Robot.link_poses() at t: frame → 4×4 in the robot frame
 
 
 @dataclass
@@ -104,12 +105,13 @@ class Trace:
 
 @dataclass
 class SceneObject:
-    """An object placed for a trial, with its pose at the start (xyz, quaternion xyzw)."""
+    """An object placed for a trial, with its pose at the start (xyz, quaternion xyzw) and its box."""
 
     name: str
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
     role: str  # "target" or "distractor"
+    size: tuple[float, float, float] | None = None  # its bounding box's extents in its own frame, m (None: unknown)
 
 
 @dataclass
@@ -125,6 +127,7 @@ class Trial:
     joint_names: list[str]
     frames: list[Frame]
     traces: dict[str, Trace]  # controller name -> trace, in the order the program ran them
+    wall_start: int  # when it started on the wall clock, ns since the Unix epoch: its log times count from here
     contacts: list[tuple[float, float, float]] = field(default_factory=list)  # (t, |F_L|, |F_R|) per step
     outcome: ControllerState = ControllerState.UNDEFINED  # terminal state of the program's last controller
     reason: str = ""  # why the outcome is what it is (always set for UNDEFINED)

@@ -48,6 +48,6 @@ def test_missing_empty_and_unreadable_paths_are_named(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"no \*\.mcap shards in .*empty"):
         DatasetBackend(DatasetBackend.Config(path=str(tmp_path / "empty")))
     collect = collect_dir(tmp_path / "run")
-    foreign_shard(collect / "shard-5.mcap", {"format_version": "2"})
-    with pytest.raises(ShardError, match=r"shard-5\.mcap: recording format version '2'.*reads version 1"):
+    foreign_shard(collect / "shard-5.mcap", {"format_version": "99"})
+    with pytest.raises(ShardError, match=r"shard-5\.mcap: recording format version '99'.*reads version 1, 2"):
         DatasetBackend(DatasetBackend.Config(path=str(tmp_path / "run")))

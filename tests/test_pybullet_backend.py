@@ -49,9 +49,10 @@ def trial(backend: PybulletBackend, grasp: Grasp, seed: int, split: str, z: floa
 def fingerprint(t: Trial) -> tuple:
     """Every recorded number of a trial, as bytes where arrays are involved."""
     return (t.outcome, t.reason, t.seed, t.goal, t.camera.K.tobytes(), t.camera.robot_T_camera.tobytes(),
-            [(o.name, o.position, o.orientation, o.role) for o in t.objects], t.contacts,
+            [(o.name, o.position, o.orientation, o.role, o.size) for o in t.objects], t.contacts,
             [(k, v.t, v.phi, v.phidot, v.state) for k, v in t.traces.items()],
-            [(f.t, f.depth.tobytes(), f.head_angle, f.joints.tobytes(), f.controller, f.state) for f in t.frames])
+            [(f.t, f.depth.tobytes(), f.head_angle, f.joints.tobytes(), f.controller, f.state,
+              [(name, pose.tobytes()) for name, pose in f.poses.items()]) for f in t.frames])
 
 
 def test_is_a_live_backend(backend) -> None:

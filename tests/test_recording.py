@@ -20,11 +20,24 @@ from mcap.writer import Writer
 from mcap_protobuf.decoder import DecoderFactory
 
 from graspal.recording import FORMAT_VERSION, ShardError, ShardWriter, read_header, read_trials, scan
+from graspal.recording.scene3d import quaternion, rotation
 from graspal.recording.writer import WRITER
 from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
 
 H, W = 120, 160
 CONFIG = "backend:\n  _target_: graspal.backends.pybullet.PybulletBackend\nseed: 7\n"
+WALL = 1_700_000_000 * 10**9  # a wall-clock time, ns since the epoch (November 2023)
+FRAMES = ("head", "camera", "left_hand", "right_hand")
+
+
+def random_pose(rng: np.random.Generator) -> np.ndarray:
+    """A rigid transform: a random rotation (QR of a Gaussian matrix, det +1) and translation."""
+    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
+    Q = Q * np.sign(np.diag(R))
+    T = np.eye(4)
+    T[:3, :3] = Q * np.linalg.det(Q)
+    T[:3, 3] = rng.normal(size=3)
+    return T
 
 
 def synthetic_trial(
@@ -47,8 +60,7 @@ def synthetic_trial(
     compress.append(0.8, 1.5, -math.inf, ControllerState.TRANSIENT)
     compress.append(0.9, 0.2, 0.0, outcome)
     K = np.array([[140.0, 0, 80], [0, 140.0, 60], [0, 0, 1]])
-    pose = np.eye(4)
-    pose[:3, 3] = rng.normal(size=3)
+    pose = random_pose(rng)
     return Trial(
         trial_id=trial_id,
         seed=10_000 + trial_id,
@@ -56,7 +68,7 @@ def synthetic_trial(
         goal=Goal.from_vector(rng.uniform(0.1, 0.5, 7)),
         camera=Camera(width=W, height=H, K=K, robot_T_camera=pose),
         objects=[
-            SceneObject(target, (0.3, 0.0, 0.05), (0.0, 0.0, 0.38268343236, 0.92387953251), "target"),
+            SceneObject(target, (0.3, 0.0, 0.05), (0.0, 0.0, 0.38268343236, 0.92387953251), "target", (0.1, 0.2, 0.3)),
             SceneObject("block", tuple(rng.normal(size=3)), (0.0, 0.0, 0.0, 1.0), "distractor"),
         ],
         joint_names=["head", "left_shoulder", "right_shoulder"],
@@ -68,10 +80,12 @@ def synthetic_trial(
                 joints=rng.normal(size=3),
                 controller="reach" if i < n_frames // 2 else "compress",
                 state=ControllerState.TRANSIENT,
+                poses={name: pose if name == "camera" else random_pose(rng) for name in FRAMES},
             )
             for i in range(n_frames)
         ],
         traces={"reach": reach, "compress": compress},
+        wall_start=WALL + trial_id * 10**10,  # trials 10 s apart
         contacts=[(0.8, 0.5, 0.4), (0.9, float(rng.uniform(1, 3)), 2.0)],
         outcome=outcome,
         reason="" if outcome is not ControllerState.UNDEFINED else "hands too close: safety stop",
@@ -79,7 +93,7 @@ def synthetic_trial(
 
 
 def assert_same_trial(a: Trial, b: Trial) -> None:
-    """Every field equal; NaN equals NaN (depth, φ, φ̇)."""
+    """Every field equal; NaN equals NaN (depth, φ, φ̇); poses to rounding (stored as quaternions)."""
     for f in fields(Trial):
         x, y = getattr(a, f.name), getattr(b, f.name)
         if f.name == "camera":
@@ -91,8 +105,11 @@ def assert_same_trial(a: Trial, b: Trial) -> None:
             for p, q in zip(x, y):
                 assert (p.t, p.head_angle, p.controller, p.state) == (q.t, q.head_angle, q.controller, q.state)
                 np.testing.assert_array_equal(p.joints, q.joints)
-                assert q.depth.dtype == np.float32 and q.depth.shape == (H, W)
+                assert q.depth.dtype == np.float32 and q.depth.shape == p.depth.shape
                 assert p.depth.tobytes() == q.depth.tobytes()  # NaN bits included
+                assert list(p.poses) == list(q.poses)
+                for name in p.poses:
+                    np.testing.assert_allclose(q.poses[name], p.poses[name], rtol=0, atol=1e-12)
         elif f.name == "traces":
             assert list(x) == list(y)
             for name in x:
@@ -146,6 +163,8 @@ def test_plain_mcap_reader_decodes_depth_and_json(tmp_path: Path) -> None:
         schemas = {ch.topic: summary.schemas[ch.schema_id] for ch in summary.channels.values()}
         assert schemas["/camera/depth"].name == "foxglove.RawImage"
         assert schemas["/camera/calibration"].name == "foxglove.CameraCalibration"
+        assert schemas["/tf"].name == "foxglove.FrameTransform"
+        assert schemas["/scene"].name == "foxglove.SceneUpdate"
         assert {s.encoding for t, s in schemas.items() if t.startswith("/graspal/")} == {"jsonschema"}
         assert "/graspal/control/reach" in schemas and "/graspal/control/compress" in schemas
         images = [
@@ -160,6 +179,8 @@ def test_plain_mcap_reader_decodes_depth_and_json(tmp_path: Path) -> None:
         ]
         ends = [m for topic, m in messages if topic == "/graspal/trial/end"]
         calibrations = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/camera/calibration"])]
+        transforms = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/tf"])]
+        scenes = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/scene"])]
     originals = [f.depth for t in trials for f in t.frames]
     assert len(images) == len(originals) == 6
     for got, want in zip(images, originals):
@@ -169,6 +190,15 @@ def test_plain_mcap_reader_decodes_depth_and_json(tmp_path: Path) -> None:
     written = {m.get(key) for _, m in messages for key in ("phi", "phidot")}
     assert {"NaN", "Infinity", "-Infinity"} <= written
     assert list(calibrations[0].K) == trials[0].camera.K.reshape(-1).tolist()
+    assert len(transforms) == 6 * (1 + len(FRAMES))  # per frame: world → torso, torso → each named frame
+    assert {(t.parent_frame_id, t.child_frame_id) for t in transforms} == {
+        ("world", "torso"), *(("torso", name) for name in FRAMES)}
+    assert len(scenes) == 2 and [e.id for e in scenes[0].entities] == ["object/0", "object/1", "goal"]
+    box = scenes[0].entities[0].cubes[0]
+    assert (box.size.x, box.size.y, box.size.z) == (0.1, 0.2, 0.3) and box.pose.orientation.z == 0.38268343236
+    assert not scenes[0].entities[1].cubes  # the block's size is unknown: only its label is drawn
+    left = scenes[0].entities[2].spheres[0].pose.position
+    assert (left.x, left.y, left.z) == trials[0].goal.left
 
 
 def test_same_trials_give_the_same_bytes(tmp_path: Path) -> None:
@@ -304,3 +334,85 @@ def test_unknown_format_version_is_refused_with_file_and_versions(tmp_path: Path
         read_header(other)
     with pytest.raises(ShardError, match=r"missing\.mcap: no such shard"):
         read_header(tmp_path / "missing.mcap")
+
+
+def log_times(path: Path) -> dict[int, tuple[int, int]]:
+    """Each trial's first and last log time, read with the plain MCAP reader."""
+    spans = {}
+    with path.open("rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=["/graspal/trial/start", "/graspal/trial/end"]):
+            tid = json.loads(message.data)["trial_id"]
+            first = spans.get(tid, (message.log_time,))[0]
+            spans[tid] = (first, message.log_time)
+    return spans
+
+
+def test_trials_lie_at_their_wall_clock_times_and_never_overlap(tmp_path: Path) -> None:
+    early, late = synthetic_trial(0), synthetic_trial(1)
+    late.wall_start = early.wall_start + 5 * 10**8  # began 0.5 s after the first, which lasts 0.9 s
+    later = synthetic_trial(2)
+    path = tmp_path / "shard-0.mcap"
+    write_shard(path, [early, late, later])
+    spans = log_times(path)
+    assert spans[0] == (early.wall_start, early.wall_start + 9 * 10**8)
+    assert spans[1][0] == (spans[0][1] // 10**9 + 2) * 10**9  # pushed past the first, on a whole second
+    assert spans[2][0] == later.wall_start  # where the clock says: after the second
+    back = list(read_trials(path))
+    assert [t.wall_start for t in back] == [early.wall_start, spans[1][0], later.wall_start]
+    with path.open("rb") as f:  # every message, depth and transforms included, inside its trial's span
+        for _, channel, message in make_reader(f).iter_messages():
+            assert any(a <= message.log_time <= b for a, b in spans.values()), channel.topic
+
+
+V1_SHARD = Path(__file__).parent / "data" / "shard-v1.mcap"
+
+
+def v1_trial(trial_id: int) -> Trial:
+    """The trials in ``data/shard-v1.mcap``, written by graspal 74e2624 (format version 1) from these values."""
+    rng = np.random.default_rng(100 + trial_id)
+    reach = Trace()
+    for k in range(3):
+        reach.append(0.025 * k, float(rng.normal()), float(rng.normal()), ControllerState.TRANSIENT)
+    reach.append(0.075, 0.001, 0.0, ControllerState.CONVERGED)
+    depth = [np.round(rng.uniform(0.4, 1.5, (6, 8)), 2).astype(np.float32) for _ in range(2)]
+    depth[0][0, 0] = np.nan
+    pose = np.eye(4)
+    pose[:3, 3] = (0.07, 0.0, 0.84)
+    return Trial(
+        trial_id=trial_id, seed=500 + trial_id, split="train",
+        goal=Goal((0.3, 0.1, 0.2), (0.3, -0.1, 0.2), 10.0),
+        camera=Camera(8, 6, np.array([[6.0, 0, 3.5], [0, 6.0, 2.5], [0, 0, 1]]), pose),
+        objects=[SceneObject("box", (0.3, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0), "target")],
+        joint_names=["head_tilt", "l_elbow"],
+        frames=[Frame(t=0.05 * i, depth=depth[i], head_angle=1.0, joints=np.array([1.0, 0.1 * i]),
+                      controller="reach", state=ControllerState.TRANSIENT) for i in range(2)],
+        traces={"reach": reach}, wall_start=trial_id * 2 * 10**9,  # version 1's timeline: from 0 s, 2 s apart
+        contacts=[(0.075, 0.0, 0.5)], outcome=ControllerState.CONVERGED)
+
+
+def test_a_version_1_shard_still_reads(tmp_path: Path) -> None:
+    assert read_header(V1_SHARD).format_version == 1 and FORMAT_VERSION == 2
+    back = list(read_trials(V1_SHARD))
+    assert [t.trial_id for t in back] == [0, 1]
+    for i, trial in enumerate(back):
+        assert_same_trial(v1_trial(i), trial)  # no poses, no object sizes: version 1 had none
+    # resuming it re-encodes its trials in version 2, keeping every one and their timeline
+    path = tmp_path / "shard-0.mcap"
+    path.write_bytes(V1_SHARD.read_bytes())
+    with ShardWriter(path, CONFIG, resume=True) as writer:
+        assert writer.trial_ids == (0, 1)
+        writer.write(synthetic_trial(2))
+    assert read_header(path).format_version == 2
+    back = list(read_trials(path))
+    for i in range(2):
+        assert_same_trial(v1_trial(i), back[i])
+    assert_same_trial(synthetic_trial(2), back[2])
+
+
+def test_poses_survive_their_quaternions() -> None:
+    rng = np.random.default_rng(3)
+    half_turns = [np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]), np.diag([-1.0, -1.0, 1.0])]
+    for R in [np.eye(3), *half_turns, *(random_pose(rng)[:3, :3] for _ in range(200))]:
+        q = quaternion(R)
+        assert q[3] >= 0 and math.isclose(sum(v * v for v in q), 1.0)
+        np.testing.assert_allclose(rotation(*q), R, rtol=0, atol=1e-14)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Protocol, runtime_checkable
@@ -36,7 +37,8 @@ class Scene:
         """Run ``controller`` toward ``goal`` on ``robot``, already back at this scene's start; the recorded
         trial (UNDEFINED, nothing run, when the scene is broken). ``fault`` is run_closed_loop's."""
         trial = Trial(trial_id=trial_id, seed=self.seed, split=self.split, goal=goal, camera=robot.camera(),
-                      objects=list(self.objects), joint_names=list(robot.joint_names), frames=[], traces={})
+                      objects=list(self.objects), joint_names=list(robot.joint_names), frames=[], traces={},
+                      wall_start=time.time_ns())
         if self.broken:
             trial.reason = self.broken
             return trial

@@ -1,8 +1,8 @@
 """Running a control program closed-loop on a robot and recording the trial (001 §II-C), on any backend.
 
-Each control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames
-are kept at the frame rate and whenever the controller or its state changes (001 §II-C: 10 Hz
-plus a frame on every state change).
+Each control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames,
+with the joints and the poses of the head, hands and camera, are kept at the frame rate and whenever
+the controller or its state changes (001 §II-C: 10 Hz plus a frame on every state change).
 """
 
 from __future__ import annotations
@@ -35,7 +35,8 @@ class TrialRecorder:
             if t >= self.next_frame - 1e-9:
                 self.next_frame += self.period
             self.trial.frames.append(Frame(t=t, depth=robot.depth(), head_angle=robot.head_angle(),
-                                           joints=robot.joint_positions(), controller=controller, state=state))
+                                           joints=robot.joint_positions(), controller=controller, state=state,
+                                           poses=robot.link_poses()))
         self.last = (controller, state)
 
 

@@ -53,5 +53,9 @@ class Robot(Protocol):
     def camera(self) -> Camera:
         """The depth camera's intrinsics and its pose in the robot frame now."""
 
+    def link_poses(self) -> dict[str, np.ndarray]:
+        """Poses (4×4) in the robot frame now of the frames :mod:`graspal.robot_model` names: the head,
+        each hand (its translation the hand's endpoint) and the camera (``camera().robot_T_camera``)."""
+
     def head_angle(self) -> float:
         """Head tilt, rad (s of 000 §IV-B)."""

@@ -1,7 +1,10 @@
 """Recorded trials: one MCAP shard per collection worker (DESIGN §5), written and read back.
 
-Format version 1 is described in :mod:`graspal.recording.format`.
+The format (version 2; version 1 is still read) is described in :mod:`graspal.recording.format`, its
+Foxglove 3D scene in :mod:`graspal.recording.scene3d`.
 """
+
+from pathlib import Path
 
 from graspal.recording.format import FORMAT_VERSION
 from graspal.recording.reader import (
@@ -15,8 +18,11 @@ from graspal.recording.reader import (
 )
 from graspal.recording.writer import ShardWriter
 
+FOXGLOVE_LAYOUT = Path(__file__).with_name("foxglove_layout.json")  # a Foxglove layout for viewing shards (README)
+
 __all__ = [
     "FORMAT_VERSION",
+    "FOXGLOVE_LAYOUT",
     "ShardError",
     "ShardHeader",
     "ShardReader",

@@ -1,13 +1,20 @@
-"""The graspal shard format (version 1): topics, schemas, and a Trial as MCAP messages.
+"""The graspal shard format (version 2): topics, schemas, and a Trial as MCAP messages.
 
 Topics are fixed names shared by every trial, and every graspal message carries its
 ``trial_id``: a Foxglove layout or Plot panel bound to ``/graspal/control/compress.phi``
 works for every trial and every shard, where per-trial topics would give each shard
-thousands of channels. Trials are laid end to end on the shard's timeline (each starts
-on a whole second, at least 1 s after the previous one ended) and written contiguously between a
-``/graspal/trial/start`` and a ``/graspal/trial/end`` message. The depth images are
-``foxglove.RawImage`` (which has no room for a trial id): they belong to the trial whose
-start precedes them, and their MCAP ``sequence`` is the frame's index in that trial.
+thousands of channels. A trial's log times are the wall clock: its messages lie at
+``Trial.wall_start`` plus their time in the trial, unless the trial before it on the shard's
+timeline runs past that (simulated time runs faster than the wall clock), when it starts on the
+whole second at least 1 s after that one ended; so trials never overlap, and a resumed shard goes
+on after its last trial. Each trial is written contiguously between a ``/graspal/trial/start`` and
+a ``/graspal/trial/end`` message. The depth images (``foxglove.RawImage``) and the robot's frames
+(``foxglove.FrameTransform`` on ``/tf``, see :mod:`graspal.recording.scene3d`) have no room for a
+trial id: they belong to the trial whose start precedes them, and their MCAP ``sequence`` is the
+frame's index in that trial. The objects and goal are drawn as a ``foxglove.SceneUpdate`` on
+``/scene`` (for viewers; the reader takes them from ``/graspal/objects`` and ``/graspal/goal``).
+
+Version 1 (still read): log times from 0 s, no ``/tf`` nor ``/scene``, objects without a size.
 
 Non-finite floats in JSON are written as the strings ``"NaN"``, ``"Infinity"``,
 ``"-Infinity"`` so every message stays valid JSON; depth keeps NaN bit for bit.
@@ -22,18 +29,20 @@ from typing import Any
 
 import numpy as np
 from foxglove_schemas_protobuf.CameraCalibration_pb2 import CameraCalibration
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.RawImage_pb2 import RawImage
-from google.protobuf.timestamp_pb2 import Timestamp
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap_protobuf.schema import build_file_descriptor_set
 
+from graspal.recording.scene3d import frame_transforms, pose_of, scene_update, stamp
+from graspal.robot_model import CAMERA_FRAME, TORSO_FRAME
 from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 
-FORMAT_VERSION = 1  # bump on any change a version-1 reader would misread
-READABLE_VERSIONS = (1,)  # format versions this reader understands
+FORMAT_VERSION = 2  # bump on any change a version-1 reader would misread
+READABLE_VERSIONS = (1, 2)  # format versions this reader understands
 METADATA_NAME = "graspal"  # MCAP metadata record holding format_version (and the writer's extras)
 CONFIG_ATTACHMENT = "config.yaml"  # MCAP attachment holding the resolved config
 DEPTH_ENCODING = "32FC1"  # float32 metres, NaN where the sensor returned nothing
-CAMERA_FRAME = "camera"  # frame_id shared by the depth images and their calibration
 
 TRIAL_START = "/graspal/trial/start"
 TRIAL_END = "/graspal/trial/end"
@@ -45,6 +54,8 @@ STATE_CHANGE = "/graspal/state_change"
 CONTROL = "/graspal/control/"  # + controller name: one topic per controller
 DEPTH = "/camera/depth"
 CALIBRATION = "/camera/calibration"
+TRANSFORMS = "/tf"
+SCENE = "/scene"
 
 _NUMBER = {"type": ["number", "string"], "description": "a float; non-finite as NaN, Infinity, -Infinity"}
 _INT = {"type": "integer"}
@@ -83,7 +94,13 @@ _JSON_SCHEMAS: dict[str, dict[str, Any]] = {
             "type": "array",
             "items": {
                 "type": "object",
-                "properties": {"name": _STR, "position": _vector(3), "orientation": _vector(4), "role": _STR},
+                "properties": {
+                    "name": _STR,
+                    "position": _vector(3),
+                    "orientation": _vector(4),
+                    "role": _STR,
+                    "size": {**_vector(3), "type": ["array", "null"]},
+                },
             },
         },
     ),
@@ -113,7 +130,7 @@ _JSON_SCHEMAS: dict[str, dict[str, Any]] = {
         contacts=_INT,
     ),
 }
-_PROTOBUF = {DEPTH: RawImage, CALIBRATION: CameraCalibration}
+_PROTOBUF = {DEPTH: RawImage, CALIBRATION: CameraCalibration, TRANSFORMS: FrameTransform, SCENE: SceneUpdate}
 
 
 @dataclass(frozen=True)
@@ -168,10 +185,6 @@ def _ns(t: float, trial_id: int, what: str) -> int:
     return round(t * 1e9)
 
 
-def _stamp(ns: int) -> Timestamp:
-    return Timestamp(seconds=ns // 10**9, nanos=ns % 10**9)
-
-
 def _depth_message(trial: Trial, index: int, frame: Frame, ns: int) -> RawImage:
     cam = trial.camera
     depth = frame.depth
@@ -181,7 +194,7 @@ def _depth_message(trial: Trial, index: int, frame: Frame, ns: int) -> RawImage:
             f"expected float32 ({cam.height}, {cam.width}) as its camera says"
         )
     return RawImage(
-        timestamp=_stamp(ns),
+        timestamp=stamp(ns),
         frame_id=CAMERA_FRAME,
         width=cam.width,
         height=cam.height,
@@ -195,7 +208,7 @@ def _calibration(camera: Camera, ns: int) -> CameraCalibration:
     K = np.asarray(camera.K, dtype=np.float64).reshape(3, 3)
     P = np.hstack([K, np.zeros((3, 1))])
     return CameraCalibration(
-        timestamp=_stamp(ns),
+        timestamp=stamp(ns),
         frame_id=CAMERA_FRAME,
         width=camera.width,
         height=camera.height,
@@ -226,9 +239,11 @@ def _state_changes(trial: Trial, base: int) -> list[Record]:
     return out
 
 
-def encode_trial(trial: Trial, base: int) -> list[Record]:
-    """The trial as MCAP messages starting at ``base`` ns: its start first, its end last, time order between."""
+def encode_trial(trial: Trial, earliest: int) -> list[Record]:
+    """The trial as MCAP messages from ``Trial.wall_start`` ns, or from ``earliest`` where that is later:
+    its start first, its end last, time order between."""
     tid = trial.trial_id
+    base = max(int(trial.wall_start), earliest)
     cam = trial.camera
     start = {
         "trial_id": tid,
@@ -250,17 +265,25 @@ def encode_trial(trial: Trial, base: int) -> list[Record]:
         "force": _num(trial.goal.force),
     }
     objects = [
-        {"name": o.name, "position": _nums(o.position), "orientation": _nums(o.orientation), "role": o.role}
+        {
+            "name": o.name,
+            "position": _nums(o.position),
+            "orientation": _nums(o.orientation),
+            "role": o.role,
+            "size": None if o.size is None else _nums(o.size),
+        }
         for o in trial.objects
     ]
     body: list[Record] = [
         _json(GOAL, base, goal),
         _json(OBJECTS, base, {"trial_id": tid, "objects": objects}),
         Record(CALIBRATION, base, _calibration(cam, base).SerializeToString()),
+        Record(SCENE, base, scene_update(trial.objects, trial.goal, base).SerializeToString()),
     ]
     for i, frame in enumerate(trial.frames):
         ns = base + _ns(frame.t, tid, f"frame {i}")
         body.append(Record(DEPTH, ns, _depth_message(trial, i, frame, ns).SerializeToString(), sequence=i))
+        body += [Record(TRANSFORMS, ns, tf.SerializeToString(), sequence=i) for tf in frame_transforms(frame.poses, ns)]
         meta = {
             "trial_id": tid,
             "index": i,
@@ -308,6 +331,12 @@ def next_base(end: int) -> int:
     return (end // 10**9 + 2) * 10**9
 
 
+def upgrade(records: list[Record], version: int, earliest: int) -> list[Record]:
+    """A recorded trial's messages in this format version: as they are if written in it, else re-encoded
+    (its log times kept unless ``earliest`` is later)."""
+    return records if version == FORMAT_VERSION else encode_trial(decode_trial(records, version), earliest)
+
+
 def trial_id_of(record: Record) -> int:
     """The trial id a JSON record carries (``TrialStart``/``TrialEnd`` are read this way while scanning)."""
     return int(json.loads(record.data)["trial_id"])
@@ -338,8 +367,8 @@ def _expect(trial_id: int, what: str, got: Any, want: Any) -> None:
         raise FormatError(f"trial {trial_id}: {what} recorded: {got}; its end record says {want}")
 
 
-def decode_trial(records: list[Record]) -> Trial:
-    """The Trial that :func:`encode_trial` wrote as ``records`` (its messages, start to end)."""
+def decode_trial(records: list[Record], version: int) -> Trial:
+    """The Trial that :func:`encode_trial` (of format ``version``) wrote as ``records``, start to end."""
     start = json.loads(records[0].data)
     end = json.loads(records[-1].data)
     tid = start["trial_id"]
@@ -353,13 +382,20 @@ def decode_trial(records: list[Record]) -> Trial:
     traces = {name: Trace() for name in start["controllers"]}
     depths: dict[int, np.ndarray] = {}
     frames: dict[int, dict[str, Any]] = {}
+    poses: dict[int, dict[str, np.ndarray]] = {}
     contacts: list[tuple[float, float, float]] = []
     goal = objects = None
     for record in records[1:-1]:
         if record.topic == DEPTH:
             depths[record.sequence] = _depth(record.data, camera, record.sequence)
             continue
-        if record.topic == CALIBRATION:
+        if record.topic == TRANSFORMS:
+            tf = FrameTransform.FromString(record.data)
+            frame_poses = poses.setdefault(record.sequence, {})
+            if tf.parent_frame_id == TORSO_FRAME:
+                frame_poses[tf.child_frame_id] = pose_of(tf)
+            continue
+        if record.topic in (CALIBRATION, SCENE):
             continue
         msg = json.loads(record.data)
         if msg["trial_id"] != tid:
@@ -381,6 +417,8 @@ def decode_trial(records: list[Record]) -> Trial:
     _expect(tid, "depth images", len(depths), end["frames"])
     if set(frames) != set(range(end["frames"])) or set(depths) != set(frames):
         raise FormatError(f"trial {tid}: frame indices {sorted(frames)} do not match its depth images")
+    if version >= 2 and set(poses) != set(frames):
+        raise FormatError(f"trial {tid}: frame indices {sorted(frames)} do not match its {TRANSFORMS} transforms")
     _expect(tid, "contacts", len(contacts), end["contacts"])
     _expect(tid, "control steps", {n: len(tr.t) for n, tr in traces.items()}, end["steps"])
     if goal is None or objects is None:
@@ -401,6 +439,7 @@ def decode_trial(records: list[Record]) -> Trial:
                 position=_floats(o["position"]),  # type: ignore[arg-type]
                 orientation=_floats(o["orientation"]),  # type: ignore[arg-type]
                 role=o["role"],
+                size=None if version < 2 or o["size"] is None else _floats(o["size"]),  # type: ignore[arg-type]
             )
             for o in objects
         ],
@@ -413,10 +452,12 @@ def decode_trial(records: list[Record]) -> Trial:
                 joints=np.array(_floats(f["joints"]), dtype=np.float64),
                 controller=f["controller"],
                 state=ControllerState(f["state"]),
+                poses=poses.get(i, {}),
             )
             for i, f in sorted(frames.items())
         ],
         traces=traces,
+        wall_start=records[0].log_time,
         contacts=contacts,
         outcome=ControllerState(end["outcome"]),
         reason=end["reason"],

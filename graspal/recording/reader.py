@@ -197,7 +197,7 @@ class ShardReader:
         """Each finished trial, decoded, in file order."""
         for records in self.raw_trials():
             try:
-                yield decode_trial(records)
+                yield decode_trial(records, self.header.format_version)
             except (ValueError, KeyError, TypeError) as err:
                 raise ShardError(f"{self.path}: trial {trial_id_of(records[0])} is malformed: {err}") from err
 

@@ -19,6 +19,7 @@ from graspal.recording.format import (
     next_base,
     schema_for,
     trial_id_of,
+    upgrade,
 )
 from graspal.recording.reader import ShardReader
 from graspal.trial import Trial
@@ -35,10 +36,10 @@ class ShardWriter:
     fsyncs: a killed writer loses at most the trial in progress.
 
     ``resume=True`` continues an existing shard: its finished trials are copied message for
-    message (no re-encoding) into the new file, an unfinished last trial is dropped, and
-    writing goes on after them; :attr:`trial_ids` says which trials are already there. The
-    result is byte-identical to a shard written without interruption. ``resume=False``
-    refuses to overwrite an existing shard.
+    message (no re-encoding; a shard of an older format version is re-encoded in this one) into
+    the new file, an unfinished last trial is dropped, and writing goes on after them;
+    :attr:`trial_ids` says which trials are already there. The result is byte-identical to a
+    shard written without interruption. ``resume=False`` refuses to overwrite an existing shard.
     """
 
     def __init__(
@@ -64,14 +65,14 @@ class ShardWriter:
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._ids: list[int] = []
-        self._base = 0  # ns where the next trial starts on the shard's timeline
+        self._base = 0  # ns: the earliest the next trial may start on the shard's timeline
         try:
             self._mcap.start(library=WRITER)
             own = {"format_version": str(FORMAT_VERSION), "writer": WRITER}
             self._mcap.add_metadata(METADATA_NAME, {**own, **extras})
             self._mcap.add_attachment(0, 0, CONFIG_ATTACHMENT, "application/yaml", config.encode("utf-8"))
             for records in previous.raw_trials() if previous is not None else ():
-                self._emit(records)
+                self._emit(upgrade(records, previous.header.format_version, self._base))
             self._sync()
         except BaseException:
             self._file.close()

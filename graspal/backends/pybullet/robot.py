@@ -22,7 +22,8 @@ from pybullet_utils.bullet_client import BulletClient
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.control.basis import descend
 from graspal.errors import require
-from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT, URDF, WRIST_JOINTS
+from graspal.robot_model import (ARM_JOINTS, CAMERA_FRAME, CAMERA_LINK, FRAME_LINK, HAND_LINK, HANDS, HEAD_JOINT,
+                                 URDF, WRIST_JOINTS)
 from graspal.trial import Camera
 
 COLLIDE = 1  # collision filter group and mask of everything in the world that collides
@@ -72,6 +73,7 @@ class PybulletRobot:
         self.arm = {h: [joints[n] for n in ARM_JOINTS[h]] for h in HANDS}
         self.wrist = {h: [joints[n] for n in WRIST_JOINTS[h]] for h in HANDS}
         self.hand_link = {h: links[HAND_LINK[h]] for h in HANDS}
+        self.frame_link = {frame: links[link] for frame, link in FRAME_LINK.items()}
         self.head = joints[HEAD_JOINT]
         self.camera_link = links[CAMERA_LINK]
         self.servoed = self.arm["left"] + self.arm["right"]
@@ -204,6 +206,16 @@ class PybulletRobot:
 
     def camera(self) -> Camera:
         return self.camera_model.camera()
+
+    def link_poses(self) -> dict[str, np.ndarray]:
+        poses = {}
+        for frame, link in self.frame_link.items():
+            state = self.client.getLinkState(self.body, link, computeForwardKinematics=True)
+            T = np.eye(4)
+            T[:3, :3] = np.asarray(self.client.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            T[:3, 3] = state[4]
+            poses[frame] = T
+        return {**poses, CAMERA_FRAME: self.camera_model.pose.copy()}
 
     # -- acting ----------------------------------------------------------------------------
     def step(self) -> None:

@@ -131,11 +131,11 @@ class SceneObjects:
             self.client.setCollisionFilterGroupMask(body, -1, COLLIDE, COLLIDE)
 
     def poses(self) -> list[SceneObject]:
-        """The objects as they lie now."""
+        """The objects as they lie now, each with its box (the scaled mesh's, centred on the body's frame)."""
         out = []
         for pl, body in zip(self.placed, self.bodies):
             pos, orn = self.client.getBasePositionAndOrientation(body)
-            out.append(SceneObject(pl.spec.name, tuple(pos), tuple(orn), pl.role))
+            out.append(SceneObject(pl.spec.name, tuple(pos), tuple(orn), pl.role, size=pl.spec.size))
         return out
 
     def lost(self, bounds: np.ndarray) -> str:

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from graspal.robot_model import CAMERA_FRAME, HEAD_FRAME, hand_frame
 from graspal.trial import Camera
 from graspal_ros import codec, ros
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH, RobotConfig
@@ -244,7 +245,11 @@ class RosRobot:
         tick = self._tick()
         key = ("pose", link)
         if key not in tick.cache:
-            tick.cache[key] = self.model.pose(link, tick.q)
+            try:
+                tick.cache[key] = self.model.pose(link, tick.q)
+            except KeyError as err:
+                raise RosBridgeError(f"{KEY}topics.joint_states={self.config.topics.joint_states!r}: no position of "
+                                     f"joint {err.args[0]!r}, which moves link {link!r}, in the robot's joint state") from None
         return tick.cache[key]
 
     def endpoint(self, hand: str) -> np.ndarray:
@@ -326,10 +331,22 @@ class RosRobot:
         name = self.config.topics.camera_info
         w, h, K = self.inbox.wait(lambda: self.inbox.info, self.config.state_timeout_s,
                                   lambda: f"{KEY}topics.camera_info={name!r}: no CameraInfo within {KEY}state_timeout_s")
+        return Camera(w, h, K.copy(), self._camera_pose())
+
+    def _camera_pose(self) -> np.ndarray:
+        """The depth camera's optical frame in the robot frame."""
         pose = self._pose(self.config.camera_link).copy()
         if not self.config.optical_axes:
             pose[:3, :3] = pose[:3, :3] @ BODY_R_OPTICAL
-        return Camera(w, h, K.copy(), pose)
+        return pose
+
+    def link_poses(self) -> dict[str, np.ndarray]:
+        """From the URDF's kinematics at the current state: the head joint's child link, the hand links and
+        the camera (links the constructor checked are in the URDF)."""
+        c = self.config
+        links = {HEAD_FRAME: self.model.joints[c.head_joint].child,
+                 **{hand_frame(h): link for h, link in c.hand_links.items()}}
+        return {**{frame: self._pose(link).copy() for frame, link in links.items()}, CAMERA_FRAME: self._camera_pose()}
 
 
 def read_urdf(config: RobotConfig) -> tuple[str, str]:

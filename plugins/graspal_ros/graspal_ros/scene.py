@@ -5,7 +5,8 @@ scene of that seed and split (the pybullet driver builds what ``+backend=pybulle
 ``{"id": "...", "op": "rewind"}`` puts the robot at rest in the current scene as it was set up, for
 the next trial. Reply (robot → bridge), same ``id``: ``ok``, ``error`` when not, ``stamp`` (ns) of
 the first state of the scene (the bridge waits for it), and optionally what the robot knows of the
-scene: ``objects`` (name, position, orientation xyzw, role), ``broken`` (why the scene cannot be
+scene: ``objects`` (name, position, orientation xyzw, role, optionally size: the box's extents in the
+object's frame), ``broken`` (why the scene cannot be
 used) and ``control_hz`` (its rate, checked against the bridge's).
 Fault (robot → bridge): ``{"stamp": ns, "reason": "..."}``, after which the robot publishes no
 state until the next request.
@@ -56,7 +57,8 @@ class Reply:
     @classmethod
     def decode(cls, text: str) -> Reply:
         data: dict[str, Any] = json.loads(text)
-        objects = [SceneObject(o["name"], tuple(o["position"]), tuple(o["orientation"]), o["role"])
+        objects = [SceneObject(o["name"], tuple(o["position"]), tuple(o["orientation"]), o["role"],
+                               tuple(o["size"]) if o.get("size") is not None else None)
                    for o in data.get("objects", [])]
         return cls(str(data["id"]), bool(data["ok"]), str(data.get("error", "")), int(data.get("stamp", 0)),
                    data.get("control_hz"), str(data.get("broken", "")), objects)
