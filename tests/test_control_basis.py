@@ -79,6 +79,13 @@ class KinematicRobot:
     def head_angle(self) -> float:
         return 0.0
 
+    def link_poses(self) -> dict[str, np.ndarray]:
+        poses = {"head": np.eye(4), "camera": self.camera().robot_T_camera}
+        for h in self.hands:
+            poses[f"{h}_hand"] = np.eye(4)
+            poses[f"{h}_hand"][:3, 3] = self.endpoint(h)
+        return poses
+
 
 def run(program, robot: KinematicRobot, goal, limit: int = 400):
     program.start(robot, goal)

@@ -38,7 +38,7 @@ from graspal.recording.scene3d import frame_transforms, pose_of, scene_update, s
 from graspal.robot_model import CAMERA_FRAME, TORSO_FRAME
 from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 
-FORMAT_VERSION = 2  # bump on any change a version-1 reader would misread
+FORMAT_VERSION = 2  # bump on any change a reader of the version before would misread
 READABLE_VERSIONS = (1, 2)  # format versions this reader understands
 METADATA_NAME = "graspal"  # MCAP metadata record holding format_version (and the writer's extras)
 CONFIG_ATTACHMENT = "config.yaml"  # MCAP attachment holding the resolved config

@@ -48,9 +48,14 @@ def test_scene_observation_is_pybullets_and_the_head_follows_commands(bridge: Ro
     robot = bridge.robot
     assert robot is not None and robot.joint_names == sim.robot.joint_names
     camera, sim_camera = robot.camera(), sim.robot.camera()
+    poses, sim_poses = robot.link_poses(), sim.robot.link_poses()
     sim.stop()
     np.testing.assert_array_equal(camera.K, sim_camera.K)
     np.testing.assert_allclose(camera.robot_T_camera, sim_camera.robot_T_camera, atol=1e-6)
+    assert list(poses) == list(sim_poses) == ["head", "left_hand", "right_hand", "camera"]
+    for name, pose in poses.items():  # the URDF's kinematics over ROS place the frames where pybullet does
+        np.testing.assert_allclose(pose, sim_poses[name], atol=1e-6)
+    np.testing.assert_array_equal(poses["camera"], camera.robot_T_camera)
     target = seen.head_angle - 0.25
     robot.command_head(target)
     for _ in range(24):

@@ -54,6 +54,10 @@ def test_collect_over_ros_agrees_with_pybullet(driver: DriverProcess, roscore: R
         assert [f.t for f in ours.frames] == pytest.approx([f.t for f in sims.frames], abs=1e-9)
         np.testing.assert_array_equal(ours.frames[0].depth, sims.frames[0].depth)  # the same first sensor frame
         np.testing.assert_allclose(ours.camera.robot_T_camera, sims.camera.robot_T_camera, atol=1e-6)
+        for mine, theirs in zip(ours.frames, sims.frames):  # the frames' transforms, recorded and read back
+            assert list(mine.poses) == list(theirs.poses) and len(mine.poses) == 4
+            for name, pose in mine.poses.items():
+                np.testing.assert_allclose(pose, theirs.poses[name], atol=1e-3)
         assert ours.joint_names == sims.joint_names
     assert {t.label for t in ros_trials} == {0, 1}  # both outcomes occur among the three
 
