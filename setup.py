@@ -1,10 +1,5 @@
-"""Package discovery: graspal (its ``graspal/conf`` links to the top-level ``conf/``) and its Hydra plugin."""
+"""Package discovery: graspal (its ``graspal/conf`` links to the top-level ``conf/``)."""
 
-from setuptools import find_namespace_packages, find_packages, setup
+from setuptools import find_packages, setup
 
-setup(
-    packages=[
-        *find_packages(include=["graspal", "graspal.*"]),
-        *find_namespace_packages(include=["hydra_plugins.*"]),
-    ],
-)
+setup(packages=find_packages(include=["graspal", "graspal.*"]))

@@ -24,7 +24,7 @@ HOUR = 3600.0
 
 def run(worker: int, trials: int, barrier=None) -> tuple[int, float, float]:
     """``trials`` collect trials in this process: (trials, loop seconds, seconds inside stepSimulation)."""
-    from graspal.backends.pybullet import PybulletBackend
+    from graspal.backends.pybullet.backend import PybulletBackend
     from graspal.control.programs import Grasp
 
     backend = PybulletBackend(PybulletBackend.Config())

@@ -14,11 +14,9 @@ model's weights and train/eval mode are left as they were.
 
 from __future__ import annotations
 
-from importlib.resources import files
 from typing import Any, Sequence
 
 import torch
-from omegaconf import OmegaConf
 from torch import nn
 
 from graspal.errors import ConfigError, require
@@ -26,11 +24,11 @@ from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.motivators.entropy import InputNoise, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.networks.base import kept_mode
-from graspal.plugins import config_providers
+from graspal.plugins import plugin_options
 from graspal.pool import Candidates
 from graspal.query.config import QueryConfig
 from graspal.query.loop import choose as argmax
-from graspal.schema import build
+from graspal.schema import build, option_node
 
 GROUP = "motivator"  # the config group whose names ``motivator=`` takes ("me", "medo", …, a plugin's own)
 DROPOUT = (nn.Dropout, nn.Dropout1d, nn.Dropout2d, nn.Dropout3d, nn.AlphaDropout, nn.FeatureAlphaDropout)
@@ -79,21 +77,14 @@ class Classifier(nn.Module):
 
 def motivator_names() -> list[str]:
     """Every name of the motivator config group, graspal's and installed plugins'."""
-    groups = [_group(provider.package) for provider in config_providers()]
-    return sorted({p.name[:-len(".yaml")] for group in groups if group.is_dir() for p in group.iterdir()
-                   if p.name.endswith(".yaml")})
-
-
-def _group(package: str) -> Any:
-    return files(package).joinpath(GROUP)
+    return sorted(o.name for o in plugin_options() if o.group == GROUP)
 
 
 def motivator_named(name: str) -> Motivator:
-    """The motivator ``motivator=name`` builds, with its yaml's options (e.g. "medo": N = 30 passes)."""
-    for provider in config_providers():
-        path = _group(provider.package).joinpath(f"{name}.yaml")
-        if path.is_file():
-            return build(OmegaConf.create(path.read_text()), GROUP)
+    """The motivator ``motivator=name`` builds, with its option's defaults (e.g. "medo": N = 30 passes)."""
+    for option in plugin_options():
+        if option.group == GROUP and option.name == name:
+            return build(option_node(option), GROUP)
     raise ConfigError(f"{GROUP}={name!r}: expected one of {', '.join(motivator_names())}, or a Motivator instance")
 
 

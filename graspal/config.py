@@ -7,11 +7,12 @@ stage), then the plugin groups, each checked against its chosen plugin class's o
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, make_dataclass
 from typing import Any, Mapping, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from graspal.options import option
 from graspal.plugins import PLUGIN_GROUPS
 from graspal.stage import Stage
 
@@ -20,20 +21,27 @@ from graspal.stage import Stage
 class FabricConfig:
     """Lightning Fabric settings for the whole run."""
 
-    accelerator: str = "auto"  # "auto" takes a GPU when one is present, else the CPU
-    precision: str = "32-true"  # Fabric precision, e.g. "32-true", "bf16-mixed"
+    accelerator: str = option("auto", '"auto" takes a GPU when one is present, else the CPU')
+    precision: str = option("32-true", 'Fabric precision, e.g. "32-true", "bf16-mixed"')
+
+
+def _summary(schema: type) -> str:
+    """The first line of a Config's docstring: its section's description in --help."""
+    return (schema.__doc__ or "").strip().splitlines()[0]
 
 
 def root_config(stages: Mapping[str, Stage]) -> type:
     """The top level of a graspal run over ``stages`` (in pipeline order)."""
     chosen = [name for name, stage in stages.items() if stage.default]
     return make_dataclass("RootConfig", [
-        ("seed", int, field(default=0)),  # seeds trials, labels' frame choice, network init and queries
-        ("stages", list[str], field(default_factory=lambda: list(chosen))),  # which stages to run
-        ("from_run", Optional[str], field(default=None)),  # an earlier run whose artifacts later stages may read
-        ("fabric", FabricConfig, field(default_factory=FabricConfig)),
-        *((name, stage.Config, field(default_factory=stage.Config)) for name, stage in stages.items() if stage.Config),
-        *((group, Any, field(default=None)) for group in PLUGIN_GROUPS),
+        ("seed", int, option(0, "seeds trials, labels' frame choice, network init and queries")),
+        ("stages", list[str], option(chosen, "which stages to run (they run in pipeline order)")),
+        ("from_run", Optional[str], option(None, "an earlier run whose artifacts later stages may read")),
+        ("fabric", FabricConfig, option(FabricConfig, _summary(FabricConfig))),
+        *((name, stage.Config, option(stage.Config, _summary(stage.Config))) for name, stage in stages.items()
+          if stage.Config),
+        *((group, Any, option(None, f"the chosen {group} plugin ({group}=<option>), checked against its class's Config"))
+          for group in PLUGIN_GROUPS),
     ])
 
 

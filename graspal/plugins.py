@@ -3,46 +3,48 @@
 Stages: a distribution (graspal itself included) registers each stage class in the entry-point group
 ``graspal.stages`` under the stage's name; :func:`stages` puts them in pipeline order.
 
-Config groups: a distribution (graspal itself included) declares, in the entry-point group ``graspal.configs``,
-a package holding Hydra config groups (``backend/``, ``controller/``, ``network/``,
-``motivator/``, …) whose yaml files name their plugin classes by ``_target_``. graspal's
-SearchPathPlugin (``hydra_plugins/graspal_searchpath``) appends each such package to Hydra's
-search path, so a third party's options appear beside the built-in ones.
+Plugin options: a distribution (graspal itself included) names, in the entry-point group ``graspal.configs``,
+a list of :class:`graspal.options.PluginOption` (``graspal_example.options:OPTIONS``): the options of the
+config groups ``backend``, ``controller``, ``network`` and ``motivator`` it adds. graspal registers each in
+Hydra's ConfigStore (graspal.schema.store_options), so a third party's options appear beside the built-in ones.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import TYPE_CHECKING, Mapping
 
 from graspal.errors import InputError
+from graspal.options import PluginOption
 
 if TYPE_CHECKING:
     from graspal.stage import Stage
 
-CONFIG_GROUP = "graspal.configs"  # entry-point group naming packages of config groups
+OPTION_GROUP = "graspal.configs"  # entry-point group naming lists of plugin options
 STAGE_GROUP = "graspal.stages"  # entry-point group naming stage classes
 PLUGIN_GROUPS = ("backend", "controller", "network", "motivator")  # config groups whose options are plugins
 PRIMARY_CONFIG = "pkg://graspal.conf.app"  # primary config: config.yaml and experiment/
 
 
-@dataclass(frozen=True)
-class ConfigProvider:
-    """One entry point of ``graspal.configs``: a distribution's name and its config package."""
-
-    name: str
-    package: str
-
-    @property
-    def search_path(self) -> str:
-        return f"pkg://{self.package}"
-
-
-def config_providers() -> list[ConfigProvider]:
-    """Every installed provider, graspal's own first, the rest by name (a stable search order)."""
-    found = {ep.name: ConfigProvider(ep.name, ep.value) for ep in entry_points(group=CONFIG_GROUP)}
-    return sorted(found.values(), key=lambda p: (p.name != "graspal", p.name))
+def plugin_options() -> list[PluginOption]:
+    """Every installed plugin option, graspal's own first, the rest by provider name (a stable order)."""
+    found: dict[tuple[str, str], tuple[str, PluginOption]] = {}
+    for ep in sorted(entry_points(group=OPTION_GROUP), key=lambda ep: (ep.name != "graspal", ep.name)):
+        where = f"entry point {OPTION_GROUP} {ep.name} = {ep.value}"
+        try:
+            options = ep.load()
+        except Exception as err:  # a broken third-party package: say which entry point
+            raise InputError(f"{where}: cannot load it ({err})") from None
+        if not isinstance(options, (list, tuple)) or not all(isinstance(o, PluginOption) for o in options):
+            raise InputError(f"{where}: expected a list of graspal.options.PluginOption")
+        for o in options:
+            if o.group not in PLUGIN_GROUPS:
+                raise InputError(f"{where}: option {o.name!r} of group {o.group!r}; expected one of "
+                                 f"{', '.join(PLUGIN_GROUPS)}")
+            if (o.group, o.name) in found:
+                raise InputError(f"{where}: {o.group}={o.name} is declared by {found[o.group, o.name][0]} already")
+            found[o.group, o.name] = (ep.name, o)
+    return [o for _, o in found.values()]
 
 
 def stages() -> dict[str, Stage]:

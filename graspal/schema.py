@@ -1,8 +1,8 @@
 """Config schemas: every plugin's options are a dataclass, checked before any work starts.
 
 A plugin is a class named by ``_target_`` in a config node. It declares its options as a
-nested dataclass ``Config`` (typed fields, one-line comment each) and is constructed as
-``cls(config)``. :func:`build` merges the node into that schema, so a wrong type or an
+dataclass ``Config`` (typed fields, each declared with :func:`graspal.options.option` and its one-line
+description) and is constructed as ``cls(config)``. :func:`build` merges the node into that schema, so a wrong type or an
 unknown key fails with the key's full path, and runs the dataclass's ``__post_init__``,
 where :func:`require` checks ranges.
 """
@@ -10,13 +10,15 @@ where :func:`require` checks ranges.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, TypeVar
+from typing import Any, Iterable, TypeVar
 
+from hydra.core.config_store import ConfigStore
 from hydra.utils import get_class
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from graspal.errors import ConfigError, require
+from graspal.options import PluginOption
 
 T = TypeVar("T")
 
@@ -75,7 +77,7 @@ def plugin_class(node: Any, path: str) -> type:
         dataclasses.is_dataclass(getattr(cls, "Config", None)),
         f"{path}._target_",
         target,
-        "a plugin class with a nested dataclass `Config`",
+        "a plugin class with a dataclass `Config`",
     )
     return cls
 
@@ -103,49 +105,19 @@ def build(node: Any, path: str, **extra: Any) -> Any:
     return cls(config, **parts, **extra)
 
 
-def _field_comments(schema: type) -> dict[str, str]:
-    """The one-line ``# comment`` beside each field in the dataclass's source."""
-    import inspect
-    import re
-
-    comments: dict[str, str] = {}
-    for klass in schema.__mro__:  # the class's own comments first, then its bases'
-        if dataclasses.is_dataclass(klass):
-            for line in inspect.getsource(klass).splitlines():
-                match = re.match(r"\s+(\w+)\s*:[^#=]*(?:=[^#]*)?#\s*(.+)$", line)
-                if match:
-                    comments.setdefault(match.group(1), match.group(2).strip())
-    return comments
+def option_node(option: PluginOption) -> dict[str, Any]:
+    """The config node of a plugin option: its class's ``_target_`` and every option's default (over Config's
+    defaults, the option's ``values``), so each can be overridden (``network.dropout=0.5``) and ``--cfg job``
+    shows them all. A plain mapping, not a typed node: graspal's own check reports a bad key in one line."""
+    merged = OmegaConf.merge(OmegaConf.structured(option.config), dict(option.values))
+    return {"_target_": option.target, **OmegaConf.to_container(merged)}  # type: ignore[dict-item]
 
 
-def options_yaml(cls: type, node: Any = None) -> str:
-    """Every option of a plugin class as commented yaml (values from ``node`` over the defaults).
-
-    Plugin yaml files list every option so each can be overridden on the command line
-    (``network.dropout=0.5``) and ``graspal --cfg job`` shows them all.
-    """
-    import yaml
-
-    target = f"{cls.__module__}.{cls.__qualname__}"
-
-    def lines(schema: type, values: dict[str, Any], indent: str) -> list[str]:
-        out, comments = [], _field_comments(schema)
-        for f in dataclasses.fields(schema):  # type: ignore[arg-type]
-            note = f"  # {comments[f.name]}" if f.name in comments else ""
-            value = values[f.name]
-            if _nested(schema, f.name) is not None:
-                out.append(f"{indent}{f.name}:{note}")
-                out += lines(_nested(schema, f.name), value, indent + "  ")
-            else:
-                text = yaml.safe_dump(value, default_flow_style=True, width=1000).strip()
-                text = text[:-4].strip() if text.endswith("...") else text
-                out.append(f"{indent}{f.name}: {text}{note}")
-        return out
-
-    data = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(cls.Config),
-                                                  {k: v for k, v in dict(node or {}).items() if k != "_target_"}))
-    doc = (cls.__doc__ or "").strip().splitlines()[0]
-    return "\n".join([f"# {doc}", f"_target_: {target}", *lines(cls.Config, data, "")]) + "\n"
+def store_options(options: Iterable[PluginOption]) -> None:
+    """Register each plugin option in Hydra's ConfigStore as ``group/name`` (what ``motivator=ee`` loads)."""
+    store = ConfigStore.instance()
+    for option in options:
+        store.store(group=option.group, name=option.name, node=option_node(option), provider="graspal")
 
 
 def _nested(schema: type, name: str) -> type | None:

@@ -19,10 +19,10 @@ PACKAGE = REPO / "graspal"
 # Lowest first. A module may import modules of its own floor and of the floors below it, never above.
 FLOORS: dict[str, tuple[str, ...]] = {
     # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
-    # the pool and its candidates, the errors of bad input, progress bars, the run's artifacts (each file's
-    # path, writer and checked reader).
-    "ground": ("graspal.errors", "graspal.trial", "graspal.samples", "graspal.pool", "graspal.progress",
-               "graspal.artifacts"),
+    # the pool and its candidates, the errors of bad input, how an option is declared, progress bars,
+    # the run's artifacts (each file's path, writer and checked reader).
+    "ground": ("graspal.errors", "graspal.options", "graspal.trial", "graspal.samples", "graspal.pool",
+               "graspal.progress", "graspal.artifacts"),
     # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
     # trials), grasp networks, MCAP recording, labelling trials into samples.
     "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",
@@ -36,8 +36,8 @@ FLOORS: dict[str, tuple[str, ...]] = {
     # The run: config schemas and Hydra, the run directory, stages and their orchestration, the report,
     # the command lines, the Python API and the package face that exports it. Only this floor may import
     # hydra or omegaconf.
-    "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.rundir", "graspal.orchestrator",
-            "graspal.stage",
+    "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.builtin_options", "graspal.help",
+            "graspal.rundir", "graspal.orchestrator", "graspal.stage",
             "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
             "graspal.diagnostics.cli", "graspal.api", "graspal"),
 }

@@ -7,7 +7,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.basis import Termination
 from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal

@@ -321,8 +321,8 @@ def test_fast_scorers_leave_the_network_and_global_rng_untouched(name: str, trai
 def test_configs_default_to_fast_and_keep_the_reference() -> None:
     for cls in (Random, MaxEntropy, MCDropout, InputNoise, ExpectedError, Hybrid):
         built = schema.build({"_target_": f"{cls.__module__}.{cls.__name__}"}, "motivator")
-        assert built.config.implementation == "fast" and set(cls.Config.implementations) == {"fast", "reference"}
-        assert built.config.implementations["reference"].__module__ == "graspal.motivators.reference"
+        assert built.config.implementation == "fast" and set(cls.scorers) == set(cls.Config.implementations)
+        assert built.scorers["reference"].__module__ == "graspal.motivators.reference"
     ee = schema.build({"_target_": "graspal.motivators.expected_error.Hybrid", "implementation": "reference",
                        "lookahead": "head"}, "motivator")
     network = TinyNetwork(seed=14)

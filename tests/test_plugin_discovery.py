@@ -1,38 +1,35 @@
-"""graspal's SearchPathPlugin: every `graspal.configs` provider inside graspal's app, nothing in other apps."""
+"""Plugin options are found through the entry point `graspal.configs`, graspal's own first, and stored in
+Hydra's ConfigStore, where `group=name` finds them as it finds a yaml file."""
 
 from __future__ import annotations
 
-from hydra._internal.config_search_path_impl import ConfigSearchPathImpl
-from hydra.core.plugins import Plugins
-from hydra.plugins.search_path_plugin import SearchPathPlugin
+from conftest import compose_run
 
-from graspal.plugins import PRIMARY_CONFIG, config_providers
-from hydra_plugins.graspal_searchpath.searchpath import GraspalSearchPathPlugin
+from graspal.builtin_options import OPTIONS
+from graspal.plugins import plugin_options
 
 
-def paths(search_path: ConfigSearchPathImpl) -> list[str]:
-    return [element.path for element in search_path.get_path()]
+def test_graspal_registers_its_own_options_through_the_entry_point() -> None:
+    found = plugin_options()
+    assert found[:len(OPTIONS)] == OPTIONS
 
 
-def test_hydra_discovers_the_plugin() -> None:
-    found = {f"{p.__module__}.{p.__qualname__}" for p in Plugins.instance().discover(SearchPathPlugin)}
-    assert "hydra_plugins.graspal_searchpath.searchpath.GraspalSearchPathPlugin" in found
+def test_options_compose_as_config_group_options() -> None:
+    cfg = compose_run(["+backend=pybullet", "motivator=ee", "motivator.lookahead=head", "network=conv5"])
+    assert cfg.backend._target_ == "graspal.backends.pybullet.backend.PybulletBackend"
+    assert cfg.backend.camera.width == 160
+    assert (cfg.motivator._target_, cfg.motivator.lookahead) == ("graspal.motivators.expected_error.ExpectedError",
+                                                                "head")
+    assert cfg.network.conv_layers == 5 and cfg.controller._target_ == "graspal.control.programs.Grasp"
 
 
-def test_graspal_registers_its_own_plugins_through_the_entry_point() -> None:
-    assert config_providers()[0].name == "graspal"
-    assert config_providers()[0].search_path == "pkg://graspal.conf.plugins"
+def test_an_experiment_merges_over_a_chosen_option() -> None:
+    cfg = compose_run(["+backend=pybullet", "+experiment=wong2016"])
+    assert cfg.backend.goals.x_left == [0.34, 0.34] and cfg.backend.physics_hz == 240
+    assert cfg.stages == ["train"]
 
 
-def test_inside_graspal_every_provider_is_appended() -> None:
-    search_path = ConfigSearchPathImpl()
-    search_path.append("main", PRIMARY_CONFIG)
-    GraspalSearchPathPlugin().manipulate_search_path(search_path)
-    assert paths(search_path) == [PRIMARY_CONFIG, *(p.search_path for p in config_providers())]
-
-
-def test_another_hydra_app_is_left_alone() -> None:
-    search_path = ConfigSearchPathImpl()
-    search_path.append("main", "file:///some/other/app/conf")
-    GraspalSearchPathPlugin().manipulate_search_path(search_path)
-    assert paths(search_path) == ["file:///some/other/app/conf"]
+def test_an_arm_of_albl_can_be_dropped_or_changed() -> None:
+    cfg = compose_run(["motivator=albl", "~motivator.arms.random", "motivator.arms.hybrid.lookahead=full"])
+    assert sorted(cfg.motivator.arms) == ["hybrid", "me", "medo", "mein"]
+    assert cfg.motivator.arms.hybrid.lookahead == "full"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from graspal.backends.base import LiveBackend
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.compress import Compress

@@ -19,7 +19,7 @@ from test_motivators import TinyNetwork
 
 from graspal import schema
 from graspal.artifacts import CURVE_COLUMNS, CurveRow, read_curve
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
 from graspal.errors import ConfigError
 from graspal.motivators.base import QueryContext

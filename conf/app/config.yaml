@@ -49,6 +49,9 @@ hydra:
       == Config groups (group=option; backend with +backend=option) ==
       $APP_CONFIG_GROUPS
 
-      == Config (override any key: collect.trials=100) ==
-      $CONFIG
+      == Plugins (group=option) ==
+      ${graspal_plugins:}
+
+      == Options (override any key: collect.trials=100; plugin options: motivator=ee motivator.lookahead=head) ==
+      ${graspal_options:}
       ${hydra.help.footer}

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Iterator
 
 from graspal.errors import ConfigError, require
+from graspal.options import option
 from graspal.recording import read_header, read_trials
 from graspal.trial import Trial
 
@@ -17,15 +18,21 @@ def _natural(path: Path) -> list[str | int]:
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path.name)]
 
 
+@dataclass
+class DatasetConfig:
+    """Where the recorded trials are."""
+
+    path: str = option(
+        help="a directory of *.mcap shards, or a run directory whose collect/ holds them (mandatory)")
+
+    def __post_init__(self) -> None:
+        require(bool(self.path), "backend.path", self.path, "a directory of MCAP shards")
+
+
 class DatasetBackend:
     """Recorded trials: the ``*.mcap`` shards of a directory, or of the ``collect/`` folder of a run directory."""
 
-    @dataclass
-    class Config:
-        path: str  # a directory of *.mcap shards, or a run directory whose collect/ holds them (mandatory)
-
-        def __post_init__(self) -> None:
-            require(bool(self.path), "backend.path", self.path, "a directory of MCAP shards")
+    Config = DatasetConfig
 
     def __init__(self, config: Config) -> None:
         root = Path(config.path).expanduser().absolute()

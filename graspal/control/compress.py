@@ -11,6 +11,7 @@ from graspal.control.basis import descend
 from graspal.control.primitive import Primitive, PrimitiveConfig
 from graspal.control.robot import Robot
 from graspal.errors import require
+from graspal.options import option
 from graspal.trial import Goal
 
 
@@ -36,17 +37,17 @@ class Compress(Primitive):
 
     @dataclass
     class Config(PrimitiveConfig):
-        gain: float = 0.5  # k: fraction of the force error removed per control step (model K_h)
-        eps1: float = 0.15  # ε1 on |φ̇|, 1/s (φ is dimensionless)
-        eps2: float = 0.02  # ε2 on |φ|: both hands within ~14% of F_ref
-        max_duration_s: float = 2.0  # stop a COMPRESS that has not settled after this long, s
-        max_speed: float = 0.4  # cap on each hand's set-point speed along the squeeze axis, m/s
-        stiffness: float = 600.0  # K_c: ∂F/∂s of a hand in contact assumed by J, N/m
-        grip_stiffness: float = 40.0  # κ: pseudo-force per metre the grip is still open, N/m
-        contact_force: float = 0.5  # a hand is in contact once its inward force exceeds this, N
-        min_separation: float = 0.08  # safety: the hands (pad centres) may not come closer, m
-        limit_margin: float = 0.01  # safety: an arm joint this close to a limit stops, rad
-        damping: float = 0.01  # λ of the arm's damped pseudoinverse for the set-point servo
+        gain: float = option(0.5, "k: fraction of the force error removed per control step (model K_h)")
+        eps1: float = option(0.15, "ε1 on |φ̇|, 1/s (φ is dimensionless)")
+        eps2: float = option(0.02, "ε2 on |φ|: both hands within ~14% of F_ref")
+        max_duration_s: float = option(2.0, "stop a COMPRESS that has not settled after this long, s")
+        max_speed: float = option(0.4, "cap on each hand's set-point speed along the squeeze axis, m/s")
+        stiffness: float = option(600.0, "K_c: ∂F/∂s of a hand in contact assumed by J, N/m")
+        grip_stiffness: float = option(40.0, "κ: pseudo-force per metre the grip is still open, N/m")
+        contact_force: float = option(0.5, "a hand is in contact once its inward force exceeds this, N")
+        min_separation: float = option(0.08, "safety: the hands (pad centres) may not come closer, m")
+        limit_margin: float = option(0.01, "safety: an arm joint this close to a limit stops, rad")
+        damping: float = option(0.01, "λ of the arm's damped pseudoinverse for the set-point servo")
 
         def __post_init__(self) -> None:
             super().__post_init__()

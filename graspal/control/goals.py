@@ -7,11 +7,12 @@ the same frame), in metres. The right hand mirrors the left: x_R = x_L, y_R = âˆ
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from graspal.errors import require
+from graspal.options import option
 from graspal.trial import Goal
 
 
@@ -25,10 +26,10 @@ class GoalSampler:
 
     @dataclass
     class Config:
-        x_left: list[float] = field(default_factory=lambda: [0.25, 0.43])  # range of x_L (forward), m
-        y_left: list[float] = field(default_factory=lambda: [0.29, 0.31])  # range of y_L (left), m
-        z_left: list[float] = field(default_factory=lambda: [0.1, 0.5])  # range of z_L (up from the ground), m
-        force: float = 10.0  # F_ref, the fixed reference compression, N
+        x_left: list[float] = option([0.25, 0.43], "range of x_L (forward), m")
+        y_left: list[float] = option([0.29, 0.31], "range of y_L (left), m")
+        z_left: list[float] = option([0.1, 0.5], "range of z_L (up from the ground), m")
+        force: float = option(10.0, "F_ref, the fixed reference compression, N")
 
         def __post_init__(self) -> None:
             for key in ("x_left", "y_left", "z_left"):

@@ -14,6 +14,7 @@ from graspal.control.base import ControlStep
 from graspal.control.basis import PotentialRate, Termination
 from graspal.control.robot import Robot
 from graspal.errors import require
+from graspal.options import option
 from graspal.trial import ControllerState, Goal
 
 SETTLE_S = 0.1  # default TRANSIENT time after a controller starts, s (also relabel's default)
@@ -23,12 +24,12 @@ SETTLE_S = 0.1  # default TRANSIENT time after a controller starts, s (also rela
 class PrimitiveConfig:
     """Options every primitive controller has; each controller restates them with its own defaults."""
 
-    gain: float = 0.5  # k of Δu_τ = −k J# φ(σ): fraction of the error removed per control step
-    eps1: float = 0.02  # ε1 of 000 eq. (1): terminal once |φ̇| ≤ ε1 (φ's unit per s)
-    eps2: float = 0.02  # ε2 of 000 eq. (1): CONVERGED if |φ| ≤ ε2, else QUIESCENT (φ's unit)
-    settle_s: float = SETTLE_S  # TRANSIENT for this long after starting, s
-    max_duration_s: float = 2.0  # still TRANSIENT after this long: stop, QUIESCENT, s
-    rate_tau_s: float = 0.05  # time constant of the φ̇ low-pass filter, s
+    gain: float = option(0.5, "k of Δu_τ = −k J# φ(σ): fraction of the error removed per control step")
+    eps1: float = option(0.02, "ε1 of Takahashi et al. 2018 eq. (1): terminal once |φ̇| ≤ ε1 (φ's unit per s)")
+    eps2: float = option(0.02, "ε2 of Takahashi et al. 2018 eq. (1): CONVERGED if |φ| ≤ ε2, else QUIESCENT (φ's unit)")
+    settle_s: float = option(SETTLE_S, "TRANSIENT for this long after starting, s")
+    max_duration_s: float = option(2.0, "still TRANSIENT after this long: stop, QUIESCENT, s")
+    rate_tau_s: float = option(0.05, "time constant of the φ̇ low-pass filter, s")
 
     def __post_init__(self) -> None:
         require(0 < self.gain <= 1, "gain", self.gain, "a number in (0, 1]")

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 from graspal.control.base import ControlStep
 from graspal.control.compress import Compress
 from graspal.control.primitive import Primitive
 from graspal.control.reach import Reach
 from graspal.control.robot import Robot
+from graspal.options import option
 from graspal.trial import ControllerState, Goal
 
 
@@ -57,8 +58,8 @@ class Grasp(Sequence):
 
     @dataclass
     class Config:
-        reach: Reach.Config = field(default_factory=Reach.Config)  # the REACH controller's options
-        compress: Compress.Config = field(default_factory=Compress.Config)  # the COMPRESS controller's options
+        reach: Reach.Config = option(Reach.Config, "the REACH controller's options")
+        compress: Compress.Config = option(Compress.Config, "the COMPRESS controller's options")
 
     def __init__(self, config: Config) -> None:
         self.config = config

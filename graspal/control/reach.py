@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -10,6 +10,7 @@ from graspal.control.basis import descend
 from graspal.control.primitive import Primitive, PrimitiveConfig
 from graspal.control.robot import Robot
 from graspal.errors import require
+from graspal.options import option
 from graspal.trial import Goal
 
 
@@ -27,16 +28,16 @@ class Reach(Primitive):
 
     @dataclass
     class Config(PrimitiveConfig):
-        gain: float = 0.5  # k: fraction of the position error removed per control step
-        eps1: float = 0.02  # ε1 on |φ̇|, m/s: the hands have stopped
-        eps2: float = 0.02  # ε2 on |φ| = |x − x_ref| (both hands stacked), m
-        max_duration_s: float = 1.5  # stop a REACH that has not settled after this long, s
-        max_speed: float = 0.8  # cap on each hand's commanded Cartesian speed, m/s
-        damping: float = 0.01  # λ of the damped pseudoinverse (bounds joint steps near a stretched arm)
+        gain: float = option(0.5, "k: fraction of the position error removed per control step")
+        eps1: float = option(0.02, "ε1 on |φ̇|, m/s: the hands have stopped")
+        eps2: float = option(0.02, "ε2 on |φ| = |x − x_ref| (both hands stacked), m")
+        max_duration_s: float = option(1.5, "stop a REACH that has not settled after this long, s")
+        max_speed: float = option(0.8, "cap on each hand's commanded Cartesian speed, m/s")
+        damping: float = option(0.01, "λ of the damped pseudoinverse (bounds joint steps near a stretched arm)")
         # the box a hand reference must lie in (robot frame, m; the left hand's, mirrored for the right):
-        workspace_lo: list[float] = field(default_factory=lambda: [0.1, -0.05, 0.05])
-        workspace_hi: list[float] = field(default_factory=lambda: [0.55, 0.5, 0.65])
-        min_separation: float = 0.08  # hand references closer than this are undefined, m
+        workspace_lo: list[float] = option([0.1, -0.05, 0.05], "the low corner (x, y, z) of the left hand's box, m")
+        workspace_hi: list[float] = option([0.55, 0.5, 0.65], "the high corner (x, y, z) of the left hand's box, m")
+        min_separation: float = option(0.08, "hand references closer than this are undefined, m")
 
         def __post_init__(self) -> None:
             super().__post_init__()

@@ -39,34 +39,18 @@ uniformly, leaves its choice uniform over U. All draws come from ``context.gener
 from __future__ import annotations
 
 import math
-import re
 import time
-from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
-from graspal.errors import require
 from graspal.motivators.base import Motivator, QueryContext
 from graspal.motivators.bandit import Exp3
 from graspal.motivators.common import predict
+from graspal.motivators.config import ALBLConfig
 from graspal.networks.base import GraspNetwork
 from graspal.pool import Candidates
-
-ARM_COSTS = ("model", "measured")
-ARM_NAME = re.compile(r"[a-z][a-z0-9_]*")  # an arm's name is what curve.csv's arm column holds
-
-
-def default_arms() -> dict[str, Any]:
-    """ME, MEDO, MEIN, Hybrid at lookahead=head and Random (000 eqs. 2–4, 7, 8), each as a plugin node."""
-    return {
-        "me": {"_target_": "graspal.motivators.entropy.MaxEntropy"},
-        "medo": {"_target_": "graspal.motivators.entropy.MCDropout"},
-        "mein": {"_target_": "graspal.motivators.entropy.InputNoise"},
-        "hybrid": {"_target_": "graspal.motivators.expected_error.Hybrid", "lookahead": "head"},
-        "random": {"_target_": "graspal.motivators.random.Random"},
-    }
 
 
 def _clock(device: torch.device) -> float:
@@ -86,35 +70,7 @@ class ActiveLearningByLearning:
     """ALBL (Hsu & Lin 2015, Alg. 1) over configured motivators, rewarded per unit of 000's Q_t time."""
 
     subset = True  # every arm scores U_s (module docstring)
-
-    @dataclass
-    class Config:
-        # name -> a motivator's plugin node (`_target_` and its options); empty: ME, MEDO, MEIN, Hybrid
-        # (lookahead=head), Random
-        arms: dict[str, Any] = field(default_factory=dict)
-        query_time: float = math.inf  # t, seconds of a query in the Q_t to win (000: 1 or 30); inf: per query
-        p_min: float = 0.05  # the floor on every arm's probability (ALBL's p_min), at most 1/K for K arms
-        learning_rate: float = 2.0  # η of w_k ← w_k·exp(η·r/p_k) (bandit.py); 0: every arm at 1/K throughout
-        arm_cost: str = "model"  # c_k: "model" (FLOPs ÷ flops_per_second, reproducible) or "measured" (wall time)
-        flops_per_second: float = 1.0e11  # the rate that turns an arm's FLOPs into seconds (arm_cost=model)
-
-        def __post_init__(self) -> None:
-            if not self.arms:
-                self.arms = default_arms()
-            require(len(self.arms) >= 2, "arms", sorted(self.arms), "at least two motivators for the bandit to choose")
-            for name, node in self.arms.items():
-                require(isinstance(name, str) and ARM_NAME.fullmatch(name) is not None, "arms", name,
-                        "arm names of lower-case letters, digits and _, starting with a letter")
-                require(isinstance(node, dict) and isinstance(node.get("_target_"), str), f"arms.{name}", node,
-                        "a motivator node with _target_ and its options")
-            require(self.query_time > 0, "query_time", self.query_time, "a query time t > 0 in seconds, or inf")
-            k = len(self.arms)
-            require(0 < self.p_min <= 1 / k, "p_min", self.p_min, f"a probability in (0, 1/K] = (0, {1 / k:.4g}]")
-            require(math.isfinite(self.learning_rate) and self.learning_rate >= 0, "learning_rate",
-                    self.learning_rate, "a finite η >= 0")
-            require(self.arm_cost in ARM_COSTS, "arm_cost", self.arm_cost, f"one of {', '.join(ARM_COSTS)}")
-            require(math.isfinite(self.flops_per_second) and self.flops_per_second > 0, "flops_per_second",
-                    self.flops_per_second, "a positive, finite FLOP rate")
+    Config = ALBLConfig
 
     plugin_options = ("arms",)  # Config.arms holds plugin nodes: whoever builds ALBL builds them (graspal.schema)
 

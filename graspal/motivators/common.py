@@ -8,19 +8,15 @@ Eval-mode forwards call ``network(z, g, s)``; training-mode ones (dropout active
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, Mapping
 
 import torch
 
 from graspal.errors import require
 from graspal.motivators.base import QueryContext
+from graspal.motivators.config import ImplementedConfig
 from graspal.networks.base import GraspNetwork, kept_mode
 from graspal.pool import Candidates
-
-# Which layers the one-sample look-ahead of 000 eq. (6) updates: "full" every layer (000 retrains the
-# network); "head" only the layers after the conv trunk, whose features of x and of U_e stay fixed.
-LOOKAHEADS = ("full", "head")
 
 Scorer = Callable[..., torch.Tensor]  # (network, context, **options) -> (len(candidates),) scores
 
@@ -72,31 +68,8 @@ def require_dropout(network: GraspNetwork) -> None:
     )
 
 
-@dataclass
-class ImplementedConfig:
-    """Options of a motivator with several scorers of one equation; each Config names its ``implementations``."""
-
-    implementations: ClassVar[Mapping[str, Scorer]]  # scorer name -> scorer, set by each motivator's Config
-    implementation: str = "fast"  # the scorer: "fast" (batched, the reference's scores) or "reference" (the oracle)
-
-    def __post_init__(self) -> None:
-        require(self.implementation in self.implementations, "implementation", self.implementation,
-                f"one of {', '.join(sorted(self.implementations))}")
-
-
-@dataclass
-class LookaheadConfig(ImplementedConfig):
-    """Options of a motivator of expected future entropy (000 eq. 6): the scorer and the look-ahead's layers."""
-
-    lookahead: str = "full"  # layers eq. (6)'s step updates: "full" all (000); "head" those after the trunk (approximate)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        require(self.lookahead in LOOKAHEADS, "lookahead", self.lookahead, f"one of {', '.join(LOOKAHEADS)}")
-
-
 class Implemented:
-    """A motivator whose ``Config.implementation`` picks one scorer of ``Config.implementations``.
+    """A motivator whose ``Config.implementation`` picks one of its ``scorers`` (one per ``Config.implementations``).
 
     "reference" is the literal oracle of :mod:`graspal.motivators.reference`; a faster scorer with
     the same signature is added to the table under its own name. The scorer is called with every
@@ -104,10 +77,11 @@ class Implemented:
     """
 
     subset: ClassVar[bool]
+    scorers: ClassVar[Mapping[str, Scorer]]  # scorer name (each of Config.implementations) -> scorer
 
     def __init__(self, config: ImplementedConfig) -> None:
         self.config = config
-        self._scorer = config.implementations[config.implementation]
+        self._scorer = self.scorers[config.implementation]
         self._options: dict[str, Any] = {
             f.name: getattr(config, f.name) for f in dataclasses.fields(config) if f.name != "implementation"
         }

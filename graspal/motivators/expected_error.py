@@ -11,27 +11,22 @@ for when a query must cost about as much as ME's.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from graspal.motivators import fast_lookahead, reference
-from graspal.motivators.common import Implemented, LookaheadConfig
+from graspal.motivators.common import Implemented
+from graspal.motivators.config import LookaheadConfig
 
 
 class ExpectedError(Implemented):
     """EE, 000 eqs. (5)–(6): x* = argmax_{x∈U_s} (−max_γ P(γ|θ, x) · Ĥ_θ|(x,γ))."""
 
     subset = True
-
-    @dataclass
-    class Config(LookaheadConfig):
-        implementations = {"fast": fast_lookahead.expected_error, "reference": reference.expected_error}
+    Config = LookaheadConfig
+    scorers = {"fast": fast_lookahead.expected_error, "reference": reference.expected_error}
 
 
 class Hybrid(Implemented):
     """H, 000 eq. (7): x* = argmax_{x∈U_s} (H_θ[Γ|x] − max_γ P(γ|θ, x) · Ĥ_θ|(x,γ))."""
 
     subset = True
-
-    @dataclass
-    class Config(LookaheadConfig):
-        implementations = {"fast": fast_lookahead.hybrid, "reference": reference.hybrid}
+    Config = LookaheadConfig
+    scorers = {"fast": fast_lookahead.hybrid, "reference": reference.hybrid}

@@ -8,7 +8,7 @@ and context, drawing from ``context.generator`` in the same order:
 - eq. (4): pass n = 1..N_ε, one (|U_s|, 7) draw of ε_n for all candidates, then the forwards;
 - eqs. (5)–(7): candidate by candidate, γ = 0 then 1, each look-ahead step drawing its masks.
 
-``lookahead`` (EE, Hybrid) picks which layers the look-ahead steps update (common.LOOKAHEADS):
+``lookahead`` (EE, Hybrid) picks which layers the look-ahead steps update (config.LOOKAHEADS):
 "full", every layer, is 000's; "head" keeps the trunk fixed, the oracle of the fast "head" option.
 
 Every scorer returns (len(context.candidates),) float scores on the candidates' device and leaves

@@ -5,11 +5,6 @@ from __future__ import annotations
 import torch
 
 
-def conv_output(size: int, kernel: int, stride: int) -> int:
-    """Output length of a valid (unpadded) convolution: ⌊(size − kernel) / stride⌋ + 1 (≤ 0: too small)."""
-    return (size - kernel) // stride + 1
-
-
 def normalise_depth(z: torch.Tensor, fill: float, low: float, high: float) -> torch.Tensor:
     """Depth in metres → [0, 1]: NaN (missing) becomes ``fill``, then clipped to [low, high] and scaled."""
     return torch.nan_to_num(z, nan=fill).clamp(low, high).sub_(low).div_(high - low)

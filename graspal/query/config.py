@@ -7,28 +7,37 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspal.errors import require
+from graspal.options import option
 from graspal.training.step import OPTIMIZERS
 
 
 @dataclass
 class QueryConfig:
-    """query: one active-learning episode over the training pool (000 §IV-D)."""
+    """query: one active-learning episode over the training pool (Takahashi et al. 2018 §IV-D)."""
 
-    mode: str = "auto"  # "pool" (000 §IV-D: U is the labelled pool), "live" (the robot runs each x*), "auto": live
-    # when the backend is a live robot, else pool
-    budget: int = 1000  # |L| at which the episode ends (000 §IV-D: "until |L| = 1000")
-    initial_positive: int = 5  # samples with γ = 1 drawn at random into the initial L (000 §IV-D: 5)
-    initial_negative: int = 5  # samples with γ = 0 drawn at random into the initial L (000 §IV-D: 5)
-    subset_size: int = 200  # |U_s|: candidates drawn afresh from U for each query (000 §IV-D: 200)
-    evaluation_size: int = 64  # |U_e|: samples of U over which EE and Hybrid average entropy (000: 64)
-    batch_size: int = 128  # B: forward batch size of the motivators and of the accuracy (000 §IV-D: 128)
-    optimizer: str = "adam"  # the network's optimiser, for the update and EE's look-ahead (000 §IV-B)
-    lr: float = 1e-4  # its learning rate α (000 §IV-B: 1e-4)
-    lookahead_steps: int = 1  # M_G: steps of EE's and Hybrid's one-sample retraining (000 §IV-D: 1)
+    mode: str = option(
+        "auto", '"pool" (Takahashi et al. 2018 §IV-D: U is the labelled pool), "live" (the robot runs each x*), '
+        '"auto": live when the backend is a live robot, else pool')
+    budget: int = option(1000, '|L| at which the episode ends (Takahashi et al. 2018 §IV-D: "until |L| = 1000")')
+    initial_positive: int = option(
+        5, "samples with γ = 1 drawn at random into the initial L (Takahashi et al. 2018 §IV-D: 5)")
+    initial_negative: int = option(
+        5, "samples with γ = 0 drawn at random into the initial L (Takahashi et al. 2018 §IV-D: 5)")
+    subset_size: int = option(
+        200, "|U_s|: candidates drawn afresh from U for each query (Takahashi et al. 2018 §IV-D: 200)")
+    evaluation_size: int = option(
+        64, "|U_e|: samples of U over which EE and Hybrid average entropy (Takahashi et al. 2018: 64)")
+    batch_size: int = option(
+        128, "B: forward batch size of the motivators and of the accuracy (Takahashi et al. 2018 §IV-D: 128)")
+    optimizer: str = option(
+        "adam", "the network's optimiser, for the update and EE's look-ahead (Takahashi et al. 2018 §IV-B)")
+    lr: float = option(1e-4, "its learning rate α (Takahashi et al. 2018 §IV-B: 1e-4)")
+    lookahead_steps: int = option(
+        1, "M_G: steps of EE's and Hybrid's one-sample retraining (Takahashi et al. 2018 §IV-D: 1)")
     # 000 says only "after each query, we update the neural network": the update below is ours.
-    initial_steps: int = 100  # steps on the initial L before query 0
-    steps: int = 10  # steps after each query
-    minibatch: int = 128  # samples of L per step, drawn without replacement (all of L while |L| ≤ this)
+    initial_steps: int = option(100, "steps on the initial L before query 0")
+    steps: int = option(10, "steps after each query")
+    minibatch: int = option(128, "samples of L per step, drawn without replacement (all of L while |L| ≤ this)")
 
     def __post_init__(self) -> None:
         require(self.mode in ("auto", "pool", "live"), "mode", self.mode, "auto, pool or live")

@@ -21,6 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspal import artifacts, schema
 from graspal.backends.base import LiveBackend, RecordedBackend
+from graspal.options import option
 from graspal.progress import progress
 from graspal.recording import ShardWriter, scan
 from graspal.errors import ConfigError, require
@@ -32,11 +33,13 @@ log = logging.getLogger(__name__)
 
 @dataclass
 class CollectConfig:
-    """collect: run trials on the backend and record them to MCAP (001 §II-C, 000 §IV-C)."""
+    """collect: run trials on the backend and record them to MCAP (Wong et al. 2016 §II-C, Takahashi et al. 2018 §IV-C)."""
 
-    trials: int = 60  # N trials in all (training scenes and novel-object scenes)
-    test_fraction: float = 0.25  # share of the N trials set on novel test objects (000: 127 of 512)
-    workers: int = 1  # K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)
+    trials: int = option(60, "N trials in all (training scenes and novel-object scenes)")
+    test_fraction: float = option(
+        0.25, "share of the N trials set on novel test objects (Takahashi et al. 2018: 127 of 512)")
+    workers: int = option(
+        1, "K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)")
 
     def __post_init__(self) -> None:
         require(self.trials > 0, "trials", self.trials, "a positive number of trials")

@@ -13,6 +13,7 @@ from graspal import artifacts
 from graspal.control.relabel import relabel
 from graspal.errors import InputError
 from graspal.labelling import build_dataset
+from graspal.options import option
 from graspal.recording import read_trials
 from graspal.errors import require
 from graspal.stage import Stage, StageContext
@@ -20,10 +21,10 @@ from graspal.stage import Stage, StageContext
 
 @dataclass
 class LabelConfig:
-    """label: re-derive γ from the traces (000 eq. 1, the controller's ε1, ε2) and build the dataset."""
+    """label: re-derive γ from the traces (Takahashi et al. 2018 eq. 1, the controller's ε1, ε2) and build the dataset."""
 
-    train_frames: int = 20  # frames kept per training trial (000 §IV-C: 20)
-    test_frames: int = 10  # frames kept per novel-object test trial (000 §IV-C: 10)
+    train_frames: int = option(20, "frames kept per training trial (Takahashi et al. 2018 §IV-C: 20)")
+    test_frames: int = option(10, "frames kept per novel-object test trial (Takahashi et al. 2018 §IV-C: 10)")
 
     def __post_init__(self) -> None:
         require(self.train_frames > 0, "train_frames", self.train_frames, "a positive number of frames")

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from graspal.evaluation.significance import TESTS
 from graspal.errors import require
+from graspal.options import option
 from graspal.stage import Stage, StageContext
 
 
@@ -15,9 +16,11 @@ from graspal.stage import Stage, StageContext
 class ReportConfig:
     """report: curves, ALC tables and significance of this run (or of a sweep with `graspal report`)."""
 
-    query_times: list[float] = field(default_factory=lambda: [30.0, 1.0])  # t of Q_t in seconds (000: 30, 1)
-    test: str = "unpaired"  # Table I's test: "unpaired" (000's randomization test) or "paired" (sign flips over seeds)
-    count_update: bool = False  # Q_t adds the network's update to CT (named Q_t+update; 000's Q_t does not)
+    query_times: list[float] = option([30.0, 1.0], "t of Q_t in seconds (Takahashi et al. 2018: 30, 1)")
+    test: str = option(
+        "unpaired", "Table I's test: \"unpaired\" (Takahashi et al. 2018's randomization test) or \"paired\" (sign flips over seeds)")
+    count_update: bool = option(
+        False, "Q_t adds the network's update to CT (named Q_t+update; Takahashi et al. 2018's Q_t does not)")
 
     def __post_init__(self) -> None:
         for t in self.query_times:

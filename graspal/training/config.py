@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import torch
 
 from graspal.errors import require
+from graspal.options import option
 
 # The learning rate each paper trains with: RMSProp α = 1e-5 (001 §II-D), Adam α = 1e-4 (000 §IV-B).
 PAPER_LR = {"rmsprop": 1e-5, "adam": 1e-4}
@@ -15,13 +16,13 @@ PAPER_LR = {"rmsprop": 1e-5, "adam": 1e-4}
 
 @dataclass
 class OptimizerConfig:
-    """The weight update rule: 001's RMSProp or 000's Adam."""
+    """The weight update rule: Wong et al. 2016's RMSProp or Takahashi et al. 2018's Adam."""
 
-    name: str = "rmsprop"  # "rmsprop" (001 §II-D) or "adam" (000 §IV-B)
-    lr: float | None = None  # α; None: the paper's for this optimiser (rmsprop 1e-5, adam 1e-4)
-    alpha: float = 0.99  # RMSProp decay factor ρ (001 §II-D); unused by adam
-    eps: float = 1e-8  # term added to the RMS / second-moment denominator (torch's default)
-    weight_decay: float = 0.0  # L2 penalty; neither paper uses one
+    name: str = option("rmsprop", '"rmsprop" (Wong et al. 2016 §II-D) or "adam" (Takahashi et al. 2018 §IV-B)')
+    lr: float | None = option(None, "α; None: the paper's for this optimiser (rmsprop 1e-5, adam 1e-4)")
+    alpha: float = option(0.99, "RMSProp decay factor ρ (Wong et al. 2016 §II-D); unused by adam")
+    eps: float = option(1e-8, "term added to the RMS / second-moment denominator (torch's default)")
+    weight_decay: float = option(0.0, "L2 penalty; neither paper uses one")
 
     def __post_init__(self) -> None:
         require(self.name in PAPER_LR, "name", self.name, f"one of {', '.join(PAPER_LR)}")
@@ -46,20 +47,23 @@ def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:
 
 @dataclass
 class TrainConfig:
-    """How the train stage fits a network to the labelled training set (001 §II-C–§IV)."""
+    """How the train stage fits a network to the labelled training set (Wong et al. 2016 §II-C–§IV)."""
 
-    epochs: int = 250  # passes over the training set (001 §IV: validation accuracy levels off by 250)
-    batch_size: int = 128  # minibatch size (neither paper gives one; B = 128 of 000 §IV-D)
-    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)  # the update rule
-    trials: Optional[int] = None  # use the first N labelled training-object trials (by id); null: all of them
-    subsample: float = 1.0  # fraction of each trial's frames kept, evenly spaced in time (001 §II-C: 0.25)
-    val_fraction: float = 0.2  # share of training trials the stage holds out for validation (split_by_trial)
-    predictions_per_trial: int = 5  # K frames whose summed predictions decide a trial (001 §III)
-    eval_batch_size: int = 256  # forward batch size for validation and prediction
-    log_every_n_steps: int = 10  # how often step metrics reach the CSV and TensorBoard logs
-    class_balance: bool = False  # weight the cross-entropy by inverse class frequency of the training set
-    patience: int = 0  # stop after this many epochs without a better held-out accuracy; 0: train every epoch
-    checkpoint_every: int = 10  # last.ckpt every this many epochs (and at the last); best.ckpt on each improvement
+    epochs: int = option(
+        250, "passes over the training set (Wong et al. 2016 §IV: validation accuracy levels off by 250)")
+    batch_size: int = option(128, "minibatch size (neither paper gives one; B = 128 of Takahashi et al. 2018 §IV-D)")
+    optimizer: OptimizerConfig = option(OptimizerConfig, "the update rule")
+    trials: Optional[int] = option(None, "use the first N labelled training-object trials (by id); null: all of them")
+    subsample: float = option(
+        1.0, "fraction of each trial's frames kept, evenly spaced in time (Wong et al. 2016 §II-C: 0.25)")
+    val_fraction: float = option(0.2, "share of training trials the stage holds out for validation (split_by_trial)")
+    predictions_per_trial: int = option(5, "K frames whose summed predictions decide a trial (Wong et al. 2016 §III)")
+    eval_batch_size: int = option(256, "forward batch size for validation and prediction")
+    log_every_n_steps: int = option(10, "how often step metrics reach the CSV and TensorBoard logs")
+    class_balance: bool = option(False, "weight the cross-entropy by inverse class frequency of the training set")
+    patience: int = option(0, "stop after this many epochs without a better held-out accuracy; 0: train every epoch")
+    checkpoint_every: int = option(
+        10, "last.ckpt every this many epochs (and at the last); best.ckpt on each improvement")
 
     def __post_init__(self) -> None:
         require(self.epochs > 0, "epochs", self.epochs, "a positive integer")

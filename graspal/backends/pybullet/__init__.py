@@ -1,5 +1,1 @@
-"""The pybullet backend: a simulated uBot-6-like robot (DESIGN §6). Imports pybullet."""
-
-from graspal.backends.pybullet.backend import PybulletBackend
-
-__all__ = ["PybulletBackend"]
+"""The pybullet backend: a simulated uBot-6-like robot (DESIGN §6). Its modules import pybullet, but for config."""

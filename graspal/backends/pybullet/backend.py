@@ -13,7 +13,6 @@ controller config give the same trial bit for bit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
@@ -21,6 +20,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.base import Observation, Scene
 from graspal.backends.pybullet.camera import DepthCamera
+from graspal.backends.pybullet.config import PybulletConfig
 from graspal.backends.pybullet.objects import CATALOG
 from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
@@ -35,35 +35,7 @@ SCENE, OBSERVATION, TRIAL = 0, 1, 2  # random streams of one seed
 class PybulletBackend:
     """The LiveBackend of a simulated robot; one per worker process."""
 
-    @dataclass
-    class Config:
-        physics_hz: int = 240  # stepSimulation rate, Hz
-        control_hz: int = 40  # control rate (one controller step per period), Hz; divides physics_hz
-        frame_hz: float = 10.0  # depth frames per second of simulated time (001 §II-C: 10 Hz)
-        solver_iterations: int = 50  # pybullet's numSolverIterations
-        settle_s: float = 0.3  # a new scene settles this long before its snapshot, s
-        head_tilt: list[float] = field(default_factory=lambda: [0.85, 1.15])  # range of the random head angle s, rad
-        bounds: list[float] = field(default_factory=lambda: [-0.5, 2.0, -1.5, 1.5, -0.2, 2.0])  # objects beyond: blow-up
-        floor_friction: float = 0.8  # lateral friction of the floor
-        max_workers: int = 64  # parallel workers (one client per process)
-        camera: DepthCamera.Config = field(default_factory=DepthCamera.Config)  # the head's depth camera
-        robot: PybulletRobot.Config = field(default_factory=PybulletRobot.Config)  # servo gains, home posture
-        scenes: SceneSampler.Config = field(default_factory=SceneSampler.Config)  # object sets and placement
-        goals: GoalSampler.Config = field(default_factory=GoalSampler.Config)  # 000 §IV-C's goal distribution
-
-        def __post_init__(self) -> None:
-            require(self.physics_hz > 0, "physics_hz", self.physics_hz, "a positive rate in Hz")
-            require(self.control_hz > 0 and self.physics_hz % self.control_hz == 0, "control_hz", self.control_hz,
-                    f"a positive rate that divides physics_hz={self.physics_hz}")
-            require(0 < self.frame_hz <= self.control_hz, "frame_hz", self.frame_hz,
-                    f"a rate in (0, control_hz={self.control_hz}]")
-            require(self.solver_iterations > 0, "solver_iterations", self.solver_iterations, "a positive integer")
-            require(self.settle_s >= 0, "settle_s", self.settle_s, "a non-negative number of seconds")
-            require(len(self.head_tilt) == 2 and self.head_tilt[0] <= self.head_tilt[1], "head_tilt",
-                    self.head_tilt, "a range [low, high] in rad")
-            require(len(self.bounds) == 6, "bounds", self.bounds, "[x0, x1, y0, y1, z0, z1] in m")
-            require(self.floor_friction >= 0, "floor_friction", self.floor_friction, "a non-negative coefficient")
-            require(self.max_workers > 0, "max_workers", self.max_workers, "a positive integer")
+    Config = PybulletConfig
 
     def __init__(self, config: Config) -> None:
         self.config = config

@@ -11,13 +11,12 @@ random. Missing pixels are NaN.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from graspal.errors import require
+from graspal.backends.pybullet.config import CameraConfig
 from graspal.trial import Camera
 
 # OpenCV optical axes (x right, y down, z forward) in the camera link's axes (x forward, y left, z up)
@@ -27,32 +26,7 @@ LINK_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 class DepthCamera:
     """Renders the depth image z of 001 §II-D / 000 §IV-B: (height, width) float32 metres, NaN missing."""
 
-    @dataclass
-    class Config:
-        width: int = 160  # image width, px (the Xtion's 640×480 subsampled, 001 §II-D)
-        height: int = 120  # image height, px
-        vfov_deg: float = 45.0  # vertical field of view (Xtion: 58° × 45°; 160/120 gives 57.8° across)
-        near: float = 0.05  # renderer near plane, m
-        far: float = 6.0  # renderer far plane, m
-        min_range: float = 0.35  # returns closer than this are missing, m
-        max_range: float = 3.5  # returns farther than this are missing, m (Xtion: 0.8–3.5 m nominal)
-        noise_base: float = 0.0012  # a of σ(z) = a + b (z − 0.4)², m
-        noise_quad: float = 0.0019  # b of σ(z), 1/m
-        dropout: float = 0.005  # fraction of pixels missing at random
-        edge_dropout: float = 0.5  # probability that a pixel at a depth discontinuity is missing
-        edge_jump: float = 0.1  # a jump in inverse depth to a neighbour larger than this is a discontinuity, 1/m
-
-        def __post_init__(self) -> None:
-            require(self.width > 0 and self.height > 0, "width/height", (self.width, self.height), "positive pixels")
-            require(0 < self.vfov_deg < 180, "vfov_deg", self.vfov_deg, "an angle in (0, 180) degrees")
-            require(0 < self.near < self.far, "near", self.near, f"a positive distance below far={self.far}")
-            require(0 <= self.min_range < self.max_range <= self.far, "min_range/max_range",
-                    (self.min_range, self.max_range), f"0 ≤ min_range < max_range ≤ far={self.far}")
-            require(self.noise_base >= 0 and self.noise_quad >= 0, "noise_base/noise_quad",
-                    (self.noise_base, self.noise_quad), "non-negative numbers")
-            for key in ("dropout", "edge_dropout"):
-                require(0 <= getattr(self, key) <= 1, key, getattr(self, key), "a probability in [0, 1]")
-            require(self.edge_jump > 0, "edge_jump", self.edge_jump, "a positive inverse distance in 1/m")
+    Config = CameraConfig
 
     def __init__(self, config: Config, client: BulletClient) -> None:
         self.config = config

@@ -13,15 +13,14 @@ steps of one control period.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.pybullet.camera import DepthCamera
+from graspal.backends.pybullet.config import RobotConfig
 from graspal.control.basis import descend
-from graspal.errors import require
 from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT, URDF, WRIST_JOINTS
 from graspal.trial import Camera
 
@@ -31,20 +30,7 @@ COLLIDE = 1  # collision filter group and mask of everything in the world that c
 class PybulletRobot:
     """The Robot resources (σ: hand positions and forces, depth; τ: arm joint references)."""
 
-    @dataclass
-    class Config:
-        kp: float = 120.0  # arm joint stiffness of the PD servo, N·m/rad
-        kd: float = 3.0  # arm joint damping of the PD servo, N·m·s/rad
-        max_torque: float = 40.0  # arm joint torque limit, N·m
-        wrist_force: float = 20.0  # wrist and head position-motor force limit, N·m
-        home: list[float] = field(default_factory=lambda: [0.12, 0.34, 0.32])  # left hand's rest, m (right mirrored)
-
-        def __post_init__(self) -> None:
-            require(self.kp > 0, "kp", self.kp, "a positive stiffness")
-            require(self.kd >= 0, "kd", self.kd, "a non-negative damping")
-            require(self.max_torque > 0, "max_torque", self.max_torque, "a positive torque")
-            require(self.wrist_force > 0, "wrist_force", self.wrist_force, "a positive torque")
-            require(len(self.home) == 3, "home", self.home, "3 numbers (x, y, z) in m")
+    Config = RobotConfig
 
     hands = HANDS
 

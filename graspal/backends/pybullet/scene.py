@@ -9,13 +9,14 @@ target, or occluding (tall ones beside the hands' paths, hiding the floor behind
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from graspal.backends.pybullet.objects import CATALOG, DATA, DISTRACTORS, NOVEL, TRAINING, ObjectSpec, mesh_bounds
+from graspal.backends.pybullet.objects import CATALOG, DATA, ObjectSpec, mesh_bounds
+from graspal.backends.pybullet.config import SceneConfig
 from graspal.backends.pybullet.robot import COLLIDE
 from graspal.errors import require
 from graspal.trial import SceneObject
@@ -36,36 +37,7 @@ class Placement:
 class SceneSampler:
     """Draws the objects and poses of a scene from a numpy Generator."""
 
-    @dataclass
-    class Config:
-        train_objects: list[str] = field(default_factory=lambda: [s.name for s in TRAINING])  # targets, split "train"
-        test_objects: list[str] = field(default_factory=lambda: [s.name for s in NOVEL])  # novel targets, split "test"
-        distractors: list[str] = field(default_factory=lambda: [s.name for s in DISTRACTORS])  # distractor objects
-        train_distractors: list[int] = field(default_factory=lambda: [0, 3])  # [min, max] distractors per train scene
-        test_distractors: list[int] = field(default_factory=lambda: [0, 2])  # [min, max] distractors per test scene
-        target_x: list[float] = field(default_factory=lambda: [0.25, 0.43])  # target centre x range, m
-        target_y: list[float] = field(default_factory=lambda: [-0.04, 0.04])  # target centre y range, m
-        workspace: list[float] = field(default_factory=lambda: [0.1, 1.1, -0.5, 0.5])  # x0, x1, y0, y1 in front, m
-        reach_x: float = 0.65  # distractors "out of reach" lie beyond this x, m
-        beside_y: float = 0.4  # "occluding" distractors lie beyond |y| = this (outside the hands' paths), m
-
-        def __post_init__(self) -> None:
-            for key in ("train_objects", "test_objects", "distractors"):
-                names = getattr(self, key)
-                unknown = [n for n in names if n not in CATALOG]
-                require(not unknown, key, unknown, f"names of objects in {sorted(CATALOG)}")
-                require(key == "distractors" or len(names) > 0, key, names, "at least one object")
-            require(not set(self.train_objects) & set(self.test_objects), "test_objects", self.test_objects,
-                    "objects disjoint from train_objects (novel objects)")
-            for key in ("train_distractors", "test_distractors"):
-                lo_hi = getattr(self, key)
-                require(len(lo_hi) == 2 and 0 <= lo_hi[0] <= lo_hi[1], key, lo_hi, "[min, max] with 0 ≤ min ≤ max")
-                require(lo_hi[1] <= len(self.distractors), key, lo_hi,
-                        f"at most {len(self.distractors)} (the number of distractor objects)")
-            for key in ("target_x", "target_y"):
-                lo_hi = getattr(self, key)
-                require(len(lo_hi) == 2 and lo_hi[0] <= lo_hi[1], key, lo_hi, "a range [low, high]")
-            require(len(self.workspace) == 4, "workspace", self.workspace, "[x0, x1, y0, y1]")
+    Config = SceneConfig
 
     def __init__(self, config: Config) -> None:
         self.config = config

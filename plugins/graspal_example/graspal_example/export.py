@@ -16,6 +16,7 @@ import numpy as np
 
 from graspal.artifacts import read_samples
 from graspal.errors import require
+from graspal.options import option
 from graspal.stage import Stage, StageContext
 
 GOAL = ("x_left", "y_left", "z_left", "x_right", "y_right", "z_right", "force")
@@ -26,7 +27,7 @@ COLUMNS = ("split", "trial", "time_s", "target", *GOAL, "head", "gamma")
 class ExportConfig:
     """export: the labelled trials as CSV."""
 
-    per: str = "trial"  # one row per "trial" (its first kept frame's goal and head angle) or per "frame"
+    per: str = option("trial", "one row per \"trial\" (its first kept frame's goal and head angle) or per \"frame\"")
 
     def __post_init__(self) -> None:
         require(self.per in ("trial", "frame"), "per", self.per, "trial or frame")

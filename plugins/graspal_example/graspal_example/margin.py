@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import torch
 
-from graspal.errors import require
+from graspal_example.options import LeastMarginConfig
 from graspal.motivators.base import QueryContext
 from graspal.networks.base import GraspNetwork
 
@@ -14,12 +13,7 @@ from graspal.networks.base import GraspNetwork
 class LeastMargin:
     """Scores −|P(γ=1|x) − P(γ=0|x)| over U_s; the argmax is the least confident candidate."""
 
-    @dataclass
-    class Config:
-        batch_size: int = 128  # forward batch size B
-
-        def __post_init__(self) -> None:
-            require(self.batch_size > 0, "batch_size", self.batch_size, "a positive integer")
+    Config = LeastMarginConfig
 
     subset = True
 

@@ -2,29 +2,17 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import torch
 from torch import nn
 
-from graspal.errors import require
+from graspal_example.options import PooledMLPConfig
 
 
 class PooledMLP(nn.Module):
     """Depth → average pool → flatten (trunk); [features, g, s] → hidden ReLU → 2 logits (head)."""
 
-    @dataclass
-    class Config:
-        input_height: int = 120  # depth image rows
-        input_width: int = 160  # depth image columns
-        pool: int = 8  # average-pooling window and stride
-        hidden: int = 64  # hidden units of the head
-        max_depth: float = 4.0  # depth in metres mapped to 1; missing depth (NaN) reads as max_depth
-
-        def __post_init__(self) -> None:
-            require(self.pool > 0, "pool", self.pool, "a positive integer")
-            require(self.hidden > 0, "hidden", self.hidden, "a positive integer")
-            require(self.max_depth > 0, "max_depth", self.max_depth, "a positive depth in metres")
+    Config = PooledMLPConfig
 
     has_dropout = False
 

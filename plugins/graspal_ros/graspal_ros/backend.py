@@ -12,7 +12,7 @@ timeout; nothing of that trial is returned, so the collect stage keeps only fini
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -21,6 +21,7 @@ from graspal.backends.base import Observation, Scene
 from graspal.control.base import Controller
 from graspal.control.goals import GoalSampler
 from graspal.errors import require
+from graspal.options import option
 from graspal.trial import Goal, Trial
 from graspal_ros.config import RobotConfig
 from graspal_ros.errors import RosBridgeError
@@ -35,12 +36,14 @@ class RosBackend:
 
     @dataclass
     class Config:
-        master_uri: str = ""  # the ROS master; "" = $ROS_MASTER_URI, else http://localhost:11311
-        node_name: str = "graspal"  # this process's ROS node (anonymous: pid and time are appended)
-        connect_timeout_s: float = 5.0  # the master and the robot's topics must answer within this at start, s
-        frame_hz: float = 10.0  # depth frames per second of robot time (001 §II-C: 10 Hz), plus one per state change
-        robot: RobotConfig = field(default_factory=RobotConfig)  # the robot's rate, topics, URDF, joints, timeouts
-        goals: GoalSampler.Config = field(default_factory=GoalSampler.Config)  # 000 §IV-C's goal distribution (as pybullet's)
+        master_uri: str = option("", 'the ROS master; "" = $ROS_MASTER_URI, else http://localhost:11311')
+        node_name: str = option("graspal", "this process's ROS node (anonymous: pid and time are appended)")
+        connect_timeout_s: float = option(5.0, "the master and the robot's topics must answer within this at start, s")
+        frame_hz: float = option(
+            10.0, "depth frames per second of robot time (Wong et al. 2016 §II-C: 10 Hz), plus one per state change")
+        robot: RobotConfig = option(RobotConfig, "the robot's rate, topics, URDF, joints, timeouts")
+        goals: GoalSampler.Config = option(
+            GoalSampler.Config, "Takahashi et al. 2018 §IV-C's goal distribution (as pybullet's)")
 
         def __post_init__(self) -> None:
             require(self.connect_timeout_s > 0, "connect_timeout_s", self.connect_timeout_s, "a positive number of seconds")

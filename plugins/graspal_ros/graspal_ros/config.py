@@ -9,9 +9,10 @@ cannot go on (a simulated world blown up) says why on ``fault``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from graspal.errors import require
+from graspal.options import option
 from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT
 
 JOINT_STATE = "sensor_msgs/JointState"
@@ -25,14 +26,18 @@ STRING = "std_msgs/String"
 class Topics:
     """Topic names of the bridge and the driver; each field's comment gives its message type."""
 
-    joint_states: str = "/joint_states"  # sensor_msgs/JointState: positions of every joint, robot → bridge
-    joint_command: str = "/joint_command"  # sensor_msgs/JointState: position references by joint name, bridge → robot
-    depth: str = "/camera/depth/image"  # sensor_msgs/Image, 32FC1 in m (NaN missing) or 16UC1 in mm (0 missing)
-    camera_info: str = "/camera/depth/camera_info"  # sensor_msgs/CameraInfo of the depth image (K, size)
-    wrench: dict[str, str] = field(default_factory=lambda: {h: f"/{h}_hand/wrench" for h in HANDS})  # geometry_msgs/WrenchStamped per hand: its contact force
-    scene_request: str = "/graspal/scene/request"  # std_msgs/String, JSON: set up a scene / rewind it, bridge → robot
-    scene_reply: str = "/graspal/scene/reply"  # std_msgs/String, JSON: the scene is ready (or why not), robot → bridge
-    fault: str = "/graspal/fault"  # std_msgs/String, JSON: why the robot stopped mid-trial, robot → bridge
+    joint_states: str = option("/joint_states", "sensor_msgs/JointState: positions of every joint, robot → bridge")
+    joint_command: str = option(
+        "/joint_command", "sensor_msgs/JointState: position references by joint name, bridge → robot")
+    depth: str = option("/camera/depth/image", "sensor_msgs/Image, 32FC1 in m (NaN missing) or 16UC1 in mm (0 missing)")
+    camera_info: str = option("/camera/depth/camera_info", "sensor_msgs/CameraInfo of the depth image (K, size)")
+    wrench: dict[str, str] = option(
+        {h: f"/{h}_hand/wrench" for h in HANDS}, "geometry_msgs/WrenchStamped per hand: its contact force")
+    scene_request: str = option(
+        "/graspal/scene/request", "std_msgs/String, JSON: set up a scene / rewind it, bridge → robot")
+    scene_reply: str = option(
+        "/graspal/scene/reply", "std_msgs/String, JSON: the scene is ready (or why not), robot → bridge")
+    fault: str = option("/graspal/fault", "std_msgs/String, JSON: why the robot stopped mid-trial, robot → bridge")
 
     def __post_init__(self) -> None:
         for key, name in self.names().items():
@@ -62,20 +67,23 @@ class Topics:
 class RobotConfig:
     """The robot as the bridge sees it over ROS: its rate, topics, URDF and which joints are which."""
 
-    control_hz: float = 40.0  # the robot's control rate (joint states per second); Robot.dt = 1/control_hz
-    topics: Topics = field(default_factory=Topics)  # where the robot's state, camera and commands go
-    robot_description: str = "/robot_description"  # ROS parameter holding the robot's URDF (its driver sets it)
-    urdf: str = ""  # a URDF file to read instead of the parameter ("" = the parameter)
+    control_hz: float = option(40.0, "the robot's control rate (joint states per second); Robot.dt = 1/control_hz")
+    topics: Topics = option(Topics, "where the robot's state, camera and commands go")
+    robot_description: str = option("/robot_description", "ROS parameter holding the robot's URDF (its driver sets it)")
+    urdf: str = option("", 'a URDF file to read instead of the parameter ("" = the parameter)')
     # Joints and links default to graspal.robot_model's (the robot graspal-ros-driver serves).
-    arms: dict[str, list[str]] = field(default_factory=lambda: {h: list(ARM_JOINTS[h]) for h in HANDS})  # each hand's arm joints, the controllers' τ
-    hand_links: dict[str, str] = field(default_factory=lambda: dict(HAND_LINK))  # URDF link whose origin is the hand's endpoint σ
-    head_joint: str = HEAD_JOINT  # the head's tilt joint: s of 000 §IV-B
-    camera_link: str = CAMERA_LINK  # URDF link of the depth camera
-    optical_axes: bool = False  # camera_link has optical axes (z forward, x right; a *_optical_frame), not body axes (x forward, z up)
-    exact_sync: bool = True  # a state = joint states and every hand's wrench of one stamp (one tick); False: each topic's newest
-    state_timeout_s: float = 1.0  # no new state for this long means the robot is gone (an error, not a hang), s
-    scene_timeout_s: float = 30.0  # the robot must answer a scene request within this, s
-    max_depth_age_s: float = 0.1  # a depth image may be this much older than the state it is recorded with, s
+    arms: dict[str, list[str]] = option(
+        {h: list(ARM_JOINTS[h]) for h in HANDS}, "each hand's arm joints, the controllers' τ")
+    hand_links: dict[str, str] = option(dict(HAND_LINK), "URDF link whose origin is the hand's endpoint σ")
+    head_joint: str = option(HEAD_JOINT, "the head's tilt joint: s of Takahashi et al. 2018 §IV-B")
+    camera_link: str = option(CAMERA_LINK, "URDF link of the depth camera")
+    optical_axes: bool = option(
+        False, "camera_link has optical axes (z forward, x right; a *_optical_frame), not body axes (x forward, z up)")
+    exact_sync: bool = option(
+        True, "a state = joint states and every hand's wrench of one stamp (one tick); False: each topic's newest")
+    state_timeout_s: float = option(1.0, "no new state for this long means the robot is gone (an error, not a hang), s")
+    scene_timeout_s: float = option(30.0, "the robot must answer a scene request within this, s")
+    max_depth_age_s: float = option(0.1, "a depth image may be this much older than the state it is recorded with, s")
 
     def __post_init__(self) -> None:
         require(self.control_hz > 0, "control_hz", self.control_hz, "a positive rate in Hz")

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 from omegaconf import OmegaConf
 
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.errors import InputError, require
 from graspal.robot_model import HANDS
 from graspal.schema import to_schema

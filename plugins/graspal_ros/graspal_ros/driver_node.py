@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.errors import InputError
 from graspal.robot_model import ARM_JOINTS, HANDS, HEAD_JOINT, URDF
 from graspal_ros import codec, ros

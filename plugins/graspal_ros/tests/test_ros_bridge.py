@@ -15,7 +15,7 @@ from graspal_ros.backend import RosBackend
 from graspal_ros.errors import RosBridgeError
 from graspal_ros.launch import DriverProcess, Roscore, ros_missing
 
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
 from graspal.robot_model import URDF
 from graspal.schema import build

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
@@ -13,13 +14,14 @@ import pybullet as p
 import pytest
 from graspal_ros.backend import RosBackend
 from graspal_ros.kinematics import BODY_R_OPTICAL, Kinematics
-from omegaconf import OmegaConf
 from pybullet_utils.bullet_client import BulletClient
 
+from graspal import schema
 from graspal.backends.pybullet.camera import LINK_R_OPTICAL
 from graspal.errors import ConfigError
+from graspal.plugins import plugin_options
 from graspal.robot_model import ARM_JOINTS, HAND_LINK, HANDS, URDF
-from graspal.schema import build, check, options_yaml
+from graspal.schema import build, check, option_node
 
 ARM = {HAND_LINK[h]: list(ARM_JOINTS[h]) for h in HANDS}
 
@@ -82,11 +84,12 @@ def test_backend_config_checks() -> None:
     assert backend.max_workers == 1 and backend.robot is None
 
 
-def test_yaml_lists_every_option_with_its_default() -> None:
-    path = Path(__file__).resolve().parents[1] / "graspal_ros" / "conf" / "backend" / "ros.yaml"
-    listed = OmegaConf.load(path)
-    assert listed == OmegaConf.create(options_yaml(RosBackend)), "regenerate with graspal.schema.options_yaml(RosBackend)"
-    check(listed, "backend")
+def test_the_registered_option_is_the_configs_defaults() -> None:
+    (ros,) = [o for o in plugin_options() if (o.group, o.name) == ("backend", "ros")]
+    node = option_node(ros)
+    assert node == {"_target_": "graspal_ros.backend.RosBackend", **dataclasses.asdict(RosBackend.Config())}
+    assert schema.plugin_class(node, "backend") is RosBackend
+    check(node, "backend")
 
 
 def test_driver_command_line_needs_no_ros(tmp_path: Path) -> None:

@@ -1,0 +1,69 @@
+"""The conv grasp networks' options (``network=conv1|conv3|conv5``) and the shapes of their conv stack,
+importable without torch for the command's config and help."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspal.errors import require
+from graspal.options import option
+from graspal.trial import GOAL_SIZE
+
+# 001 Fig. 9: (filters, kernel, stride) of the five conv layers; conv_n stacks the first n.
+CONV_STACK: tuple[tuple[int, int, int], ...] = ((16, 8, 4), (32, 4, 2), (32, 4, 2), (32, 2, 1), (32, 2, 1))
+
+
+def conv_output(size: int, kernel: int, stride: int) -> int:
+    """Output length of a valid (unpadded) convolution: ⌊(size − kernel) / stride⌋ + 1 (≤ 0: too small)."""
+    return (size - kernel) // stride + 1
+
+
+def trunk_shapes(conv_layers: int, height: int, width: int) -> list[tuple[int, int, int]]:
+    """(C, H, W) after each conv layer of the stack on a height×width depth image."""
+    shapes = []
+    for filters, kernel, stride in CONV_STACK[:conv_layers]:
+        height, width = conv_output(height, kernel, stride), conv_output(width, kernel, stride)
+        shapes.append((filters, height, width))
+    return shapes
+
+
+@dataclass
+class ConvNetConfig:
+    """ConvNet's layers, its input's size and its scaling of depth, goals and head angle."""
+
+    conv_layers: int = option(
+        3, "how many of Wong et al. 2016 Fig. 9's five conv layers to stack (1, 3 or 5 in the papers)")
+    input_height: int = option(120, "H of the depth image z, px (Wong et al. 2016 §II-D: 160×120)")
+    input_width: int = option(160, "W of the depth image z, px")
+    hidden: int = option(256, "units of the ReLU layer after the trunk (Wong et al. 2016 §II-D)")
+    dropout: float = option(0.0, "p of the dropout layer after the hidden layer; 0: none (MEDO needs > 0)")
+    depth_fill: float = option(0.0, "metres put where depth is NaN (missing); 0 is what the Xtion reports")
+    depth_min: float = option(0.3, "depth is clipped to [depth_min, depth_max] m, then scaled to [0, 1]")
+    depth_max: float = option(1.6, "far end of the clip range, m (the workspace's floor lies within 0.4–1.5 m)")
+    # g' = (g − goal_offset) / goal_scale per element of g = (x_L, y_L, z_L, x_R, y_R, z_R, F_ref):
+    # positions centred on Takahashi et al. 2018 §IV-C's sampling ranges, one 0.1 m scale for all of them (keeps the
+    # geometry; MEIN's r_i = 0.03 m noise is 0.3 units on every axis); F_ref centred on its 10 N.
+    goal_offset: list[float] = option([0.34, 0.30, 0.30, 0.34, -0.30, 0.30, 10.0],
+                                      "subtracted from g = (x_L, y_L, z_L, x_R, y_R, z_R, F_ref), in g's units")
+    goal_scale: list[float] = option([0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 10.0], "g's units per unit of the scaled g'")
+    head_offset: float = option(0.0, "s' = (s − head_offset) / head_scale, s the head angle in rad")
+    head_scale: float = option(1.0, "rad per unit of s'")
+
+    def __post_init__(self) -> None:
+        require(1 <= self.conv_layers <= len(CONV_STACK), "conv_layers", self.conv_layers,
+                f"an integer in 1..{len(CONV_STACK)} (001 Fig. 9 uses 1, 3, 5)")
+        require(self.input_height > 0, "input_height", self.input_height, "a positive number of pixels")
+        require(self.input_width > 0, "input_width", self.input_width, "a positive number of pixels")
+        _, h, w = trunk_shapes(self.conv_layers, self.input_height, self.input_width)[-1]
+        require(h > 0 and w > 0, "input_height/input_width", (self.input_height, self.input_width),
+                f"an image large enough for {self.conv_layers} conv layers (the last would be {h}×{w})")
+        require(self.hidden > 0, "hidden", self.hidden, "a positive number of units")
+        require(0.0 <= self.dropout < 1.0, "dropout", self.dropout, "a probability in [0, 1)")
+        require(np.isfinite(self.depth_fill), "depth_fill", self.depth_fill, "a finite depth in metres")
+        require(self.depth_min < self.depth_max, "depth_max", self.depth_max, f"> depth_min={self.depth_min}")
+        for key, values in (("goal_offset", self.goal_offset), ("goal_scale", self.goal_scale)):
+            require(len(values) == GOAL_SIZE, key, values, f"{GOAL_SIZE} numbers, one per element of g")
+        require(all(v > 0 for v in self.goal_scale), "goal_scale", self.goal_scale, "positive scales")
+        require(self.head_scale > 0, "head_scale", self.head_scale, "a positive scale")

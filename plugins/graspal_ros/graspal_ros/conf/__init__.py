@@ -1,1 +1,0 @@
-"""Config groups of graspal-ros (found through the ``graspal.configs`` entry point ``ros``)."""
