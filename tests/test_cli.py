@@ -16,7 +16,7 @@ def test_help_lists_every_group_and_option(tmp_path: Path) -> None:
         "backend: dataset, pybullet",
         "controller: compress, grasp, reach",
         "network: conv1, conv3, conv5",
-        "motivator: ee, hybrid, me, medo, mein, random",
+        "motivator: albl, ee, hybrid, me, medo, mein, random",
     ):
         assert line in out.stdout
     assert "experiment:" in out.stdout and "takahashi2018" in out.stdout
@@ -79,4 +79,4 @@ def test_non_editable_wheel_ships_its_config(tmp_path: Path) -> None:
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines()[0].startswith(str(target))
-    assert "motivator: ee, hybrid, me, medo, mein, random" in out.stdout
+    assert "motivator: albl, ee, hybrid, me, medo, mein, random" in out.stdout

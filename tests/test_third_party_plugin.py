@@ -33,7 +33,7 @@ def test_without_the_plugin_its_options_are_refused_with_the_list(tmp_path: Path
 
 def test_installed_plugins_options_appear_in_help(installed: dict[str, str], tmp_path: Path) -> None:
     out = run_graspal("--help", cwd=tmp_path, env=installed)
-    assert "motivator: ee, hybrid, margin, me, medo, mein, random" in out.stdout
+    assert "motivator: albl, ee, hybrid, margin, me, medo, mein, random" in out.stdout
     assert "network: conv1, conv3, conv5, pooled_mlp" in out.stdout
     assert "Stages: collect → label → train → query → report → export" in out.stdout
 
