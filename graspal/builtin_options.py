@@ -6,6 +6,9 @@ nor pybullet, so the command registers them all at start (graspal.schema.store_o
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 from graspal.backends.dataset import DatasetConfig
 from graspal.backends.pybullet.config import PybulletConfig
 from graspal.control.compress import Compress
@@ -56,8 +59,21 @@ OPTIONS = [
                  "entropy over U_e"),
     PluginOption("motivator", "hybrid", f"{MOTIVATORS}.expected_error.Hybrid", LookaheadConfig,
                  "Hybrid (H), Takahashi et al. 2018 eq. (7): current entropy minus the expected future entropy"),
-    PluginOption("motivator", "albl", f"{MOTIVATORS}.albl.ActiveLearningByLearning", ALBLConfig,
-                 "Active Learning by Learning (ALBL; Hsu & Lin 2015): a bandit over motivators, rewarded per unit "
-                 "of Takahashi et al. 2018's Q_t time (drop an arm with ~motivator.arms.<name>)",
-                 {"arms": default_arms()}),
+
 ]
+
+
+def full_arms(options: list[PluginOption]) -> dict[str, dict[str, Any]]:
+    """ALBL's default arms, each with every option of its motivator (``motivator.arms.medo.passes=10``)."""
+    configs = {o.target: o.config for o in options if o.group == "motivator"}
+    arms = {}
+    for name, node in default_arms().items():
+        values = {k: v for k, v in node.items() if k != "_target_"}
+        arms[name] = {"_target_": node["_target_"], **dataclasses.asdict(configs[node["_target_"]](**values))}
+    return arms
+
+
+OPTIONS.append(PluginOption(
+    "motivator", "albl", f"{MOTIVATORS}.albl.ActiveLearningByLearning", ALBLConfig,
+    "Active Learning by Learning (ALBL; Hsu & Lin 2015): a bandit over motivators, rewarded per unit of "
+    "Takahashi et al. 2018's Q_t time (drop an arm with ~motivator.arms.<name>)", {"arms": full_arms(OPTIONS)}))

@@ -13,9 +13,9 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from graspal import help
 from graspal.config import root_config, store
 from graspal.errors import InputError
+from graspal.help import options_text, plugins_text
 from graspal.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, plugin_options, stages
 from graspal.schema import store_options
 
@@ -29,13 +29,13 @@ def options_help(*, _root_: DictConfig) -> str:
     """--help's list of every option of the composed config, with its value and description."""
     cfg = OmegaConf.to_container(_root_, resolve=False)
     choices = cfg.pop("hydra")["runtime"]["choices"]  # type: ignore[union-attr]
-    text = help.options_text(root_config(STAGES), cfg, choices, PLUGIN_GROUPS, OPTIONS)  # type: ignore[arg-type]
+    text = options_text(root_config(STAGES), cfg, choices, PLUGIN_GROUPS, OPTIONS)  # type: ignore[arg-type]
     return text.replace("$", "$$")  # Hydra fills its help template with string.Template
 
 
 # For --help's template (conf/app/config.yaml).
 OmegaConf.register_new_resolver("graspal_stages", lambda: " → ".join(STAGES), replace=True)
-OmegaConf.register_new_resolver("graspal_plugins", lambda: help.plugins_text(OPTIONS).replace("$", "$$"),
+OmegaConf.register_new_resolver("graspal_plugins", lambda: plugins_text(OPTIONS).replace("$", "$$"),
                                 replace=True)
 OmegaConf.register_new_resolver("graspal_options", options_help, replace=True)
 

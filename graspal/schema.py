@@ -2,9 +2,10 @@
 
 A plugin is a class named by ``_target_`` in a config node. It declares its options as a
 dataclass ``Config`` (typed fields, each declared with :func:`graspal.options.option` and its one-line
-description) and is constructed as ``cls(config)``. :func:`build` merges the node into that schema, so a wrong type or an
-unknown key fails with the key's full path, and runs the dataclass's ``__post_init__``,
-where :func:`require` checks ranges.
+description) and is constructed as ``cls(config)``. :func:`build` merges the node into that schema,
+so a wrong type or an unknown key fails with the key's full path, and runs the dataclass's
+``__post_init__``, where :func:`require` checks ranges. Each plugin option is registered in Hydra's
+ConfigStore from its Config (:func:`store_options`).
 """
 
 from __future__ import annotations

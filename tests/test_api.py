@@ -139,7 +139,7 @@ def test_two_class_motivators_refuse_three_classes_after_one_probe_row(images: t
     (lambda m, x: score(m, x, "medo"), r"model='Calls': expected a model with a dropout layer .*MEDO"),
     (lambda m, x: score(m, x, "mein"), r"goals=None: expected \(12, 7\): MEIN"),
     (lambda m, x: score(m, x, "mein", goals=torch.rand(12, 3)), r"goals=\(12, 3\): expected \(12, 7\)"),
-    (lambda m, x: score(m, x, "nope"), r"motivator='nope': expected one of ee, hybrid, me, medo, mein, random"),
+    (lambda m, x: score(m, x, "nope"), r"motivator='nope': expected one of albl, ee, hybrid, me, medo, mein, random"),
     (lambda m, x: score(m, x, goals=torch.rand(11, 7)), r"goals=\(11, 7\): expected \(12, width\)"),
     (lambda m, x: score(m, x, head_angles=torch.rand(12)), r"goals=None: expected goals with head_angles"),
     (lambda m, x: score(m, x, "ee", evaluation=[0, 12]), r"evaluation=\[0, 12\]: expected rows of inputs"),

@@ -30,6 +30,7 @@ def test_an_experiment_merges_over_a_chosen_option() -> None:
 
 
 def test_an_arm_of_albl_can_be_dropped_or_changed() -> None:
-    cfg = compose_run(["motivator=albl", "~motivator.arms.random", "motivator.arms.hybrid.lookahead=full"])
+    cfg = compose_run(["motivator=albl", "~motivator.arms.random", "motivator.arms.hybrid.lookahead=full",
+                       "motivator.arms.medo.passes=10"])
     assert sorted(cfg.motivator.arms) == ["hybrid", "me", "medo", "mein"]
-    assert cfg.motivator.arms.hybrid.lookahead == "full"
+    assert cfg.motivator.arms.hybrid.lookahead == "full" and cfg.motivator.arms.medo.passes == 10
