@@ -21,7 +21,7 @@ from mcap_protobuf.schema import build_file_descriptor_set
 from pybullet_utils.bullet_client import BulletClient
 from test_pybullet_backend import TARGET_X, single_object
 
-from graspal.backends.pybullet import PybulletBackend
+from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.objects import CATALOG
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
