@@ -96,7 +96,7 @@ def test_the_command_checks_hydra_run_dir_before_hydra_makes_it(tmp_path: Path, 
 
 def test_stages_in_any_order_run_in_pipeline_order(tmp_path: Path, collected: Path) -> None:
     """stages=[train,label] runs label then train; the manifest records them in that order."""
-    cfg = compose_run(["stages=[train,label]", f"from_run={collected}", "train.epochs=1", "train.batch_size=32",
+    cfg = compose_run(["stages=[train,label]", f"from_run={collected}", "trainer.max_epochs=1", "train.batch_size=32",
                        "label.train_frames=6", "label.test_frames=4"])
     out = run_pipeline(cfg, tmp_path / "run", STAGES)
     assert list(out) == ["label", "train"]

@@ -96,8 +96,7 @@ def start_collect(run: Path, cwd: Path) -> subprocess.Popen:
     its initializer, which sees its parent gone)."""
     proc = start(*COLLECT, f"hydra.run.dir={run}", cwd=cwd)
     wait_for(lambda: holds_lock(run, proc) and len(running_workers(proc.pid)) == 2, 180, "collect's workers")
-    time.sleep(1.0)
-    return proc
+    return proc  # killed at once: 4 trials leave each of the three runs work to be interrupted in
 
 
 def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_shards(

@@ -42,7 +42,7 @@ def test_two_workers_record_the_same_trials_as_one(tmp_path: Path, collected: Pa
 
 
 def test_a_killed_collect_resumes_to_exactly_n_trials(tmp_path: Path) -> None:
-    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=14", f"hydra.run.dir={tmp_path}"]
+    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=14", "collect.workers=1", f"hydra.run.dir={tmp_path}"]
     exe = Path(sys.executable).with_name("graspal")
     proc = subprocess.Popen([str(exe), *args], cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     shard = tmp_path / "collect" / "shard-0.mcap"

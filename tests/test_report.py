@@ -131,7 +131,7 @@ def test_report_has_every_figure_and_table(report):
         assert (out / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert f"]({fig})" in md
     assert html.count('src="data:image/png;base64,') == len(figures) and ".png\"" not in html
-    for heading in ("Table II", "Table I:", "Learning curves", "001 Fig. 9", "001 Table I", "Horizon rule"):
+    for heading in ("Table II", "Table I:", "Learning curves", "Wong et al. 2016, Fig. 9", "Wong et al. 2016, Table I", "Horizon rule"):
         assert heading in md and heading in html
     for file in ("table1.csv", "table2.csv", "episodes.csv", "curves.csv", "horizons.csv", "problems.csv",
                  "val_accuracy.csv", "novel_objects.csv"):
@@ -195,7 +195,7 @@ def test_the_update_goes_on_the_time_axis_only_when_asked(sweep, tmp_path: Path)
     rows = {r["setting"]: r for r in _read_csv(out.parent / "horizons.csv")}
     assert float(rows["Q_1+update"]["horizon"]) == pytest.approx(BUDGET * (1 + 0.25 + 0.75))  # R: t + CT + update
     md = out.read_text()
-    assert "ALC(Q_1+update)" in md and "named Q_t+update (not 000's Q_t)" in md
+    assert "ALC(Q_1+update)" in md and "named Q_t+update (not Takahashi et al. 2018's Q_t)" in md
     assert (out.parent / "curves_Q_1+update.png").is_file()
 
 
@@ -234,7 +234,7 @@ def test_any_query_time_and_bad_ones(sweep, tmp_path: Path):
     md = out.read_text()
     assert "| ME | me | 4 | 0, 1, 2, 3 |" in md  # a job named twice counts once
     assert (out.parent / "curves_Q_5.png").is_file() and not (out.parent / "curves_Q_30.png").exists()
-    assert "ALC(Q_5)" in md and "001 Fig. 9" not in md
+    assert "ALC(Q_5)" in md and "Wong et al. 2016, Fig. 9" not in md
     with pytest.raises(ValueError, match="query_times"):
         write_report([sweep["query"]], tmp_path / "bad", query_times=[-1.0])
     with pytest.raises(ValueError, match="run_dirs"):
@@ -273,7 +273,7 @@ def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_noth
                   "novel_objects_per_trial": (0.85 if warnings == [] else 0.68, 0.68)}
         _train_job(tmp_path / "sweep" / str(i), network, 0, 0.9, blocks, warnings)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
-    assert "## Training: held-out training-object accuracy (001 Fig. 9)" in md
+    assert "## Training: held-out training-object accuracy (Wong et al. 2016, Fig. 9)" in md
     assert "| conv1 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.680 (0.680) |" in md
     assert "| conv3 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.850 (0.680) |" in md
     assert "- conv1 (0): novel objects, per trial (K = 5): the network predicts γ = 0 for every trial" in md

@@ -54,7 +54,7 @@ def test_quick_presets_run_end_to_end_and_report_every_table(tmp_path: Path, col
     rep = run_graspal("report", str(queries), str(trains), "--out", str(tmp_path / "report"), cwd=tmp_path)
     assert rep.returncode == 0, rep.stderr
     text = (tmp_path / "report" / "report.md").read_text()
-    for heading in ("Table II", "Table I", "Q_A", "Q_30", "Q_1", "001 Fig. 9", "001 Table I"):
+    for heading in ("Table II", "Table I", "Q_A", "Q_30", "Q_1", "Wong et al. 2016, Fig. 9", "Wong et al. 2016, Table I"):
         assert heading in text, heading
     for name in ("ME", "MEDO", "MEIN", "EE", "H", "R"):
         assert f"| {name} |" in text, name

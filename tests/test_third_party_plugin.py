@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -17,10 +18,15 @@ from graspal import artifacts
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
-    """The example plugin pip-installed into a throwaway target: PYTHONPATH that makes it installed."""
+    """The example plugin pip-installed into a throwaway target: PYTHONPATH that makes it installed. It is
+    built from a copy: a build in the source tree leaves an egg-info there, which pytest's path for the
+    plugin's own tests would then show as an installed distribution to every later test."""
+    source = tmp_path_factory.mktemp("src") / "graspal_example"
+    shutil.copytree(REPO / "plugins" / "graspal_example", source,
+                    ignore=shutil.ignore_patterns("tests", "build", "*.egg-info", "__pycache__"))
     target = tmp_path_factory.mktemp("site")
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--target",
-                    str(target), str(REPO / "plugins" / "graspal_example")], check=True, capture_output=True)
+                    str(target), str(source)], check=True, capture_output=True)
     return {"PYTHONPATH": str(target)}
 
 

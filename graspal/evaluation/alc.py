@@ -20,7 +20,7 @@ HORIZON_RULE = (
     "Every curve is cut there, so each ALC is measured on the same window, on data every run "
     "actually has: no curve is extended past its end, and a fast motivator is neither credited "
     "nor penalised for the accuracy it reached after the slowest comparable run would stop being "
-    "comparable. This asks what 000's Q_t asks: which motivator learns most in the same time."
+    "comparable. This asks what Takahashi et al. 2018's Q_t asks: which motivator learns most in the same time."
 )
 
 

@@ -31,12 +31,13 @@ _CELL = (
 )
 SIGNIFICANCE_RULES = {
     "unpaired": (
-        "Significance test: unpaired randomization test on per-episode ALCs (000 §V), statistic = "
+        "Significance test: unpaired randomization test on per-episode ALCs (Takahashi et al. 2018, §V), statistic = "
         "mean(row) − mean(column), the episodes' motivator labels exchanged under the null hypothesis: "
         f"every split of the pooled episodes is {_ENUMERATION}. " + _CELL
     ),
     "paired": (
-        "Significance test: paired sign-flip test on per-episode ALCs (not 000's): episodes of the two "
+        "Significance test: paired sign-flip test on per-episode ALCs (not Takahashi et al. 2018's): episodes "
+        "of the two "
         "motivators with the same seed (the same initial L and the same U_s, U_e draws) form a pair, "
         "statistic = mean over pairs of ALC(row) − ALC(column), each pair's sign flipped under the null "
         f"hypothesis: every assignment of signs is {_ENUMERATION}. Seeds only one of the two ran are "

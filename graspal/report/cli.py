@@ -17,12 +17,14 @@ def main(argv: list[str]) -> int:
     parser.add_argument("dirs", nargs="+", type=Path, help="run directories or multirun directories")
     parser.add_argument("--out", type=Path, help="output directory (default: DIR/report for one DIR)")
     parser.add_argument("--query-time", type=float, action="append", dest="query_times",
-                        help="t of Q_t in seconds, repeatable (default: 30 and 1, as 000)")
+                        help="t of Q_t in seconds, repeatable (default: 30 and 1, as Takahashi et al. 2018)")
     parser.add_argument("--test", choices=TESTS, default="unpaired",
-                        help="Table I's test: 000's unpaired randomization test (default) or the paired sign-flip "
+                        help="Table I's test: Takahashi et al. 2018's unpaired randomization test (default) or "
+                             "the paired sign-flip "
                              "test over episodes that share a seed")
     parser.add_argument("--count-update", action="store_true",
-                        help="Q_t adds the network's update to CT (settings named Q_t+update; not 000's Q_t)")
+                        help="Q_t adds the network's update to CT (settings named Q_t+update; not Takahashi et "
+                             "al. 2018's Q_t)")
     args = parser.parse_args(argv)
     missing = [str(d) for d in args.dirs if not d.is_dir()]
     if missing:

@@ -72,7 +72,8 @@ def table2(
         shown.append(tuple(cells))
         out.rows.append(tuple(numbers))
     caption = (
-        "Mean ± sample std over episodes of the ALC, and the mean computation time per query, CT (000 Table "
+        "Mean ± sample std over episodes of the ALC, and the mean computation time per query, CT (Takahashi et "
+        "al. 2018, Table "
         "II): the motivator's scoring of U_s and choice of x* alone. Beside it, not part of it: the network's "
         "update after each query, and the robot's time (drawing U_s and U_e and answering x*; live: the new "
         "scene's set-up and rendering and the trial)."
@@ -104,7 +105,8 @@ def table1(
         shown.append(tuple(cells))
     caption = (
         "An entry names the settings in which the row's motivator is significantly better than the "
-        "column's (the test named under Method, over episodes, p < 0.05); no entry: not significant (000 Table I)."
+        "column's (the test named under Method, over episodes, p < 0.05); no entry: not significant (Takahashi "
+        "et al. 2018, Table I)."
     )
     return Table(("", *(labels[c] for c in order)), tuple(shown), caption), out
 
@@ -130,7 +132,7 @@ def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: C
         into.rows.append((network, name, expected.get(name, ""), cc, ca, qc, qa, accuracy))
     caption = (
         f"{network}: correct predictions / grasp attempts per controller outcome on novel objects, "
-        f"summed over {runs} run(s); '-': no attempt ended in that state (001 Table I). Expected: "
+        f"summed over {runs} run(s); '-': no attempt ended in that state (Wong et al. 2016, Table I). Expected: "
         "graspable, or why the object is not (a cause a depth image shows), as the backend states it."
     )
     return Table(("object", "expected", "converged", "quiescent", "accuracy"), tuple(shown), caption)

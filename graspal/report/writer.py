@@ -90,11 +90,11 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
                     test: str) -> None:
     timed = [r.setting for r in results if r.setting.t is not None]
     update = ("; the network's update after each query is added too, so those settings are named "
-              "Q_t+update (not 000's Q_t)") if any(s.count_update for s in timed) else (
+              "Q_t+update (not Takahashi et al. 2018's Q_t)") if any(s.count_update for s in timed) else (
               "; not the network's update after the query (Table II shows it beside CT) nor the robot's time")
     items = [
         "Q_A: x = number of queries. Q_t: x = t·(number of queries) + the measured computation time CT of "
-        "those queries: the motivator's scoring of U_s and choice of x* (000 Table II)" + update +
+        "those queries: the motivator's scoring of U_s and choice of x* (Takahashi et al. 2018, Table II)" + update +
         "; query 0, the network trained on the initial L, is at x = 0.",
         ALC_RULE,
         "Horizon rule: " + HORIZON_RULE,
@@ -121,7 +121,7 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
 def _figures_section(rep: _Report, results: list[SettingResult], asymptote: float | None) -> None:
     labels = {n: label(n) for n in results[0].curves}
     colours = {n: f"C{i % 10}" for i, n in enumerate(results[0].curves)}
-    rep.add(Heading("Learning curves (000 Figs. 6–8)"))
+    rep.add(Heading("Learning curves (Takahashi et al. 2018, Figs. 6–8)"))
     points = Csv(("setting", "motivator", "x", "mean_accuracy", "filtered_accuracy"))
     for r in results:
         caption = (f"{r.setting.name}: mean test accuracy over episodes against {r.setting.axis}, "
@@ -250,7 +250,7 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
         points.rows += [(net, int(e), len(runs), float(a)) for e, a in zip(epochs, acc)]
         if epochs.size:
             rows.append((net, str(len(runs)), str(int(epochs[-1])), f"{acc[-1]:.3f}", f"{acc.max():.3f}"))
-    rep.add(Heading("Training: held-out training-object accuracy (001 Fig. 9)"))
+    rep.add(Heading("Training: held-out training-object accuracy (Wong et al. 2016, Fig. 9)"))
     rep.image("val_accuracy.png", figures.validation_accuracy(series),
               "Accuracy per sample on the training-object trials held out for validation (val_accuracy), per "
               "epoch, mean over the runs of each network (epochs all its runs have).")
@@ -265,7 +265,7 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
         if runs:
             tables.append(novel_objects(net, len(runs), [o for r in runs for o in r.novel_objects], novel))
     if tables:
-        rep.add(Heading("Novel objects (001 Table I)"), *tables)
+        rep.add(Heading("Novel objects (Wong et al. 2016, Table I)"), *tables)
         rep.csv("novel_objects.csv", novel)
 
 

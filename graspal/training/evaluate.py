@@ -95,8 +95,8 @@ def novel_objects_markdown(rows: list[ObjectRow], scores: Scores) -> str:
     lines += [
         "",
         "Each fraction: trials predicted correctly / trials that ended in that terminal state γ "
-        "(decided from the sum of K frame predictions, 001 §III); – : no such trials. Expected: what the "
-        "object set's designer expects, and why an object is not graspable (the label always comes from physics).",
+        "(decided from the sum of K frame predictions, Wong et al. 2016, §III); – : no such trials. Expected: "
+        "what the object set's designer expects, and why an object is not graspable (the label always comes from physics).",
         "",
         f"- trials: {scores.n}",
         f"- accuracy: {scores.accuracy:.4f}",

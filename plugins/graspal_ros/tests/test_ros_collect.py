@@ -84,7 +84,7 @@ def test_killed_driver_discards_the_trial_and_keeps_the_finished_ones(roscore: R
     trials = list(read_trials(shard))
     assert [t.trial_id for t in trials] == list(range(len(trials)))
     assert all(t.outcome.terminal and t.frames for t in trials)
-    assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]["status"] == "running"
+    assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]["status"] == "failed"
 
 
 def test_no_roscore_is_a_clear_error(plugin_path: Path, tmp_path: Path) -> None:
