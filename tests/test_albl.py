@@ -7,9 +7,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import signal
-import subprocess
 import sys
 from pathlib import Path
 
@@ -17,17 +14,19 @@ import numpy as np
 import pytest
 import torch
 from conftest import SMALL_QUERY, compose_run, run_graspal
+from episode_process import kill_after, launch
 from test_motivators import TinyNetwork
 from test_query import SMALL, TEST, TRAIN
 
 from graspal import schema
+from graspal.artifacts import CURVE_COLUMNS as COLUMNS
+from graspal.artifacts import CurveRow, read_curve
+from graspal.errors import ConfigError
 from graspal.motivators.albl import ActiveLearningByLearning
 from graspal.motivators.bandit import Exp3
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.pool import Pool
-from graspal.artifacts import CURVE_COLUMNS as COLUMNS, CurveRow, read_curve
 from graspal.query import run_episode
-from graspal.errors import ConfigError
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}
 RANDOM = {"_target_": "graspal.motivators.random.Random"}
@@ -186,30 +185,15 @@ def episode(directory: Path) -> list[CurveRow]:
                        EPISODE, 11, directory, on_row=report)
 
 
-def launch(directory: Path) -> subprocess.Popen:
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    return subprocess.Popen([sys.executable, __file__, str(directory)], stdout=subprocess.PIPE, text=True,
-                            cwd=Path(__file__).parent, env=env)
-
-
-def kill_after(directory: Path, rows: int) -> None:
-    proc = launch(directory)
-    assert proc.stdout is not None
-    for line in proc.stdout:
-        if line.strip() == f"row {rows}":
-            proc.send_signal(signal.SIGKILL)
-            break
-    proc.wait(timeout=120)
-    assert proc.returncode == -signal.SIGKILL, "the episode ended before it could be killed"
 
 
 def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_path: Path) -> None:
     whole, killed = tmp_path / "whole", tmp_path / "killed"
-    kill_after(killed, 3)
+    kill_after(__file__, killed, 3)
     first = read_curve(killed)
     assert 4 <= len(first) < 20
-    kill_after(killed, len(first) + 5)
-    finish, uninterrupted = launch(killed), launch(whole)
+    kill_after(__file__, killed, len(first) + 5)
+    finish, uninterrupted = launch(__file__, killed), launch(__file__, whole)
     assert finish.wait(timeout=300) == 0 and uninterrupted.wait(timeout=300) == 0
 
     def strip(rows: list[CurveRow]) -> list[tuple]:

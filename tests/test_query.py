@@ -6,15 +6,13 @@ Run as a script (``python tests/test_query.py DIR``) it is the episode the SIGKI
 from __future__ import annotations
 
 import dataclasses
-import os
-import signal
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from episode_process import kill_after, launch
 from test_motivators import TinyNetwork
 
 from graspal import schema
@@ -244,31 +242,15 @@ def episode(directory: Path) -> list[CurveRow]:
                        on_row=report)
 
 
-def launch(directory: Path) -> subprocess.Popen:
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}  # a tiny net: one thread each, no oversubscribed cores
-    return subprocess.Popen([sys.executable, __file__, str(directory)], stdout=subprocess.PIPE, text=True,
-                            cwd=Path(__file__).parent, env=env)
-
-
-def kill_after(directory: Path, rows: int) -> None:
-    """Start the episode and SIGKILL it as soon as it reports its ``rows``-th finished query."""
-    proc = launch(directory)
-    assert proc.stdout is not None
-    for line in proc.stdout:
-        if line.strip() == f"row {rows}":
-            proc.send_signal(signal.SIGKILL)
-            break
-    proc.wait(timeout=60)
-    assert proc.returncode == -signal.SIGKILL, "the episode ended before it could be killed"
 
 
 def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_path: Path) -> None:
     whole, killed = tmp_path / "whole", tmp_path / "killed"
-    kill_after(killed, 3)
+    kill_after(__file__, killed, 3)
     first = read_curve(killed)
     assert 4 <= len(first) < 20
-    kill_after(killed, len(first) + 5)  # resumed, then killed again
-    finish, uninterrupted = launch(killed), launch(whole)
+    kill_after(__file__, killed, len(first) + 5)  # resumed, then killed again
+    finish, uninterrupted = launch(__file__, killed), launch(__file__, whole)
     assert finish.wait(timeout=120) == 0 and uninterrupted.wait(timeout=120) == 0
 
     def strip(rows: list[CurveRow]) -> list[tuple]:
