@@ -1,5 +1,5 @@
 """Fault suite, real processes and signals: two processes on one run directory, a killed or interrupted
-2-worker collect (no worker left behind, a rerun gives the uninterrupted shards byte for byte), a killed
+2-worker collect (no worker left behind, a rerun gives the uninterrupted trials number for number), a killed
 query resuming to the uninterrupted curve, a full disk and a read-only directory."""
 
 from __future__ import annotations
@@ -12,13 +12,25 @@ from pathlib import Path
 
 import pytest
 from conftest import SMALL_QUERY, compose_run
-from fault_helpers import (GRASPAL, ENV, alive, descendants, finish, kill, one_line, refused, said, start,
-                           wait_for)
+from fault_helpers import (
+    ENV,
+    GRASPAL,
+    alive,
+    descendants,
+    finish,
+    kill,
+    one_line,
+    refused,
+    said,
+    start,
+    wait_for,
+)
+from test_pybullet_backend import fingerprint
 
 from graspal import artifacts
 from graspal.cli import STAGES
 from graspal.orchestrator import run_pipeline
-from graspal.recording import scan
+from graspal.recording import read_trials, scan
 from graspal.rundir import LOCK
 
 COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=4", "collect.workers=2"]
@@ -31,8 +43,9 @@ def holds_lock(run: Path, proc: subprocess.Popen) -> bool:
     return lock.is_file() and lock.read_text().strip() == str(proc.pid)
 
 
-def shards(run: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted((run / "collect").glob("shard-*.mcap"))}
+def shards(run: Path) -> dict[str, list[tuple]]:
+    """Every recorded number of every trial, per shard (not the bytes: log times are the wall clock's)."""
+    return {p.name: [fingerprint(t) for t in read_trials(p)] for p in sorted((run / "collect").glob("shard-*.mcap"))}
 
 
 @pytest.fixture(scope="module")
@@ -91,17 +104,21 @@ def running_workers(pid: int) -> list[int]:
     return found
 
 
+KILLED = ["+backend=pybullet", "stages=[collect]", "collect.trials=12", "collect.workers=2"]  # work for 3 runs
+
+
 def start_collect(run: Path, cwd: Path) -> subprocess.Popen:
     """A 2-worker collect, once both workers run (a worker killed while still importing ends when it gets to
     its initializer, which sees its parent gone)."""
-    proc = start(*COLLECT, f"hydra.run.dir={run}", cwd=cwd)
+    proc = start(*KILLED, f"hydra.run.dir={run}", cwd=cwd)
     wait_for(lambda: holds_lock(run, proc) and len(running_workers(proc.pid)) == 2, 180, "collect's workers")
-    return proc  # killed at once: 4 trials leave each of the three runs work to be interrupted in
+    return proc
 
 
-def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_shards(
-        tmp_path: Path, contended: dict) -> None:
-    run = tmp_path / "run"
+def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_trials(tmp_path: Path) -> None:
+    reference, run = tmp_path / "reference", tmp_path / "run"
+    rc, stderr = finish(start(*KILLED, f"hydra.run.dir={reference}", cwd=tmp_path))
+    assert rc == 0, stderr[-3000:]
     proc = start_collect(run, tmp_path)
     workers = descendants(proc.pid)
     kill(proc, signal.SIGKILL)
@@ -114,10 +131,10 @@ def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_
         line = one_line(finish(proc), code, f"interrupted by {signum.name}", str(run), "rerun the same command")
         assert line.startswith("graspal: ")
         wait_for(lambda: not any(alive(p) for p in workers), 5, "the workers to end")
-    rc, stderr = finish(start(*COLLECT, f"hydra.run.dir={run}", cwd=tmp_path))
+    rc, stderr = finish(start(*KILLED, f"hydra.run.dir={run}", cwd=tmp_path))
     assert rc == 0, stderr[-3000:]
-    assert shards(run) == shards(contended["run"])  # byte for byte the uninterrupted run's
-    assert json.loads((run / "manifest.json").read_text())["stages"]["collect"]["metrics"]["trials"] == 4
+    assert shards(run) == shards(reference)  # the uninterrupted run's trials, number for number
+    assert json.loads((run / "manifest.json").read_text())["stages"]["collect"]["metrics"]["trials"] == 12
 
 
 def curve_of(run: Path) -> list[tuple]:
