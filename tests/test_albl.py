@@ -26,7 +26,7 @@ from graspal.motivators.albl import ActiveLearningByLearning
 from graspal.motivators.bandit import Exp3
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.pool import Pool
-from graspal.query import run_episode
+from graspal.query.loop import run_episode
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}
 RANDOM = {"_target_": "graspal.motivators.random.Random"}
@@ -89,22 +89,33 @@ def test_the_reward_of_two_queries_against_a_hand_computation() -> None:
         k = motivator.names.index(motivator.notes()["arm"])
         return k, x
 
+    def queried(k: int) -> float:
+        """q(x*): ME's argmax is x* with probability p_me, Random's draw with p_random/|U_s| (|U_s| = 8)."""
+        p = motivator.bandit.probabilities().tolist()
+        return p[1] / 8 if motivator.names[k] == "random" else p[0] + p[1] / 8
+
+    q1 = queried(motivator.names.index("me")), queried(motivator.names.index("random"))
     k1, x1 = query([1.0, 0.0])  # f_0 predicts 0
     p1 = motivator.pending["p"]
     assert p1 == pytest.approx(0.5)  # uniform before any reward
+    assert q1 == pytest.approx((0.5 + 0.5 / 8, 0.5 / 8))
+    w1 = 1 / q1[k1]
+    assert motivator.pending["q"] == pytest.approx(1 / w1, abs=1e-15)
     k2, x2 = query([0.0, 1.0])  # f_1 predicts 1: the reward of query 1 is now paid
     p2 = motivator.pending["p"]
+    w2 = 1 / motivator.pending["q"]
+    assert w2 == pytest.approx(1 / queried(k2), abs=1e-12)  # p as drawn, after query 1's reward
     y1, y2 = int(TRAIN.y[x1]), int(TRAIN.y[x2])
     cost = {"me": 2 * 9 * 2 * 8 / rate, "random": 0.0}  # ME: one Linear(9, 2) over |U_s| = 8; Random: none
     c1 = cost[motivator.names[k1]]
-    delta1 = (1 / p1) * ((y1 == 1) - (y1 == 0)) / (2 * 1)  # W_1·([f_1 right] − [f_0 right]) / (K·τ)
+    delta1 = w1 * ((y1 == 1) - (y1 == 0)) / w1  # Σ W_t·([f_1 right] − [f_0 right]) / Σ W_t
     log_w = [0.0, 0.0]
     log_w[k1] += eta * (delta1 * t / (t + c1)) / p1
     assert motivator.bandit.log_weights == pytest.approx(log_w, abs=1e-12)
     query([1.0, 0.0])  # f_2 predicts 0 again: query 2's reward, over both queried samples
     c2 = cost[motivator.names[k2]]
     right = {1: [y1 == 1, y2 == 1], 0: [y1 == 0, y2 == 0]}
-    delta2 = sum(w * (a - b) for w, a, b in zip((1 / p1, 1 / p2), right[0], right[1])) / (2 * 2)
+    delta2 = sum(w * (a - b) for w, a, b in zip((w1, w2), right[0], right[1])) / (w1 + w2)
     log_w[k2] += eta * (delta2 * t / (t + c2)) / p2
     assert motivator.bandit.log_weights == pytest.approx(log_w, abs=1e-12)
     assert motivator.flops == {n: round(cost[n] * rate) for n in {motivator.names[k1], motivator.names[k2]}}

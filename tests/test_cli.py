@@ -22,6 +22,18 @@ def test_help_lists_every_group_and_option(tmp_path: Path) -> None:
     assert "experiment:" in out.stdout and "takahashi2018" in out.stdout
 
 
+def test_help_starts_without_torch_lightning_matplotlib_or_pybullet(tmp_path: Path) -> None:
+    """--help reads the options alone: the libraries a stage needs load when the stage runs."""
+    heavy = ("torch", "lightning", "matplotlib", "pybullet")
+    out = subprocess.run(
+        [sys.executable, "-c", f"import sys; sys.modules.update(dict.fromkeys({heavy!r})); "
+         "sys.argv = ['graspal', '--help']; from graspal.cli import main; main()"],
+        cwd=tmp_path, capture_output=True, text=True,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "motivator: albl, ee, hybrid, me, medo, mein, random" in out.stdout
+
+
 def test_bare_graspal_says_in_one_line_how_to_choose_a_backend(tmp_path: Path) -> None:
     out = run_graspal(cwd=tmp_path)
     assert out.returncode == 2

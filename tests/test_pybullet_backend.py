@@ -10,7 +10,7 @@ import pytest
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
-from graspal.backends.pybullet.scene import SceneSampler
+from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
@@ -216,5 +216,28 @@ def test_a_graspable_box_outcome_repeats_under_replay(grasp) -> None:
         assert labels == [1, 1, 1, 1]
         b.replay_scene(1, "train", rng, 0.003, 0.03)
         assert {round(o.position[0], 4) for o in b.scene_objects} != positions  # the jitter moved the box
+    finally:
+        b.stop()
+
+
+def test_the_mirrored_scene_shows_the_mirrored_image_and_ends_in_the_same_state(grasp) -> None:
+    """What train.mirror assumes: the robot, its camera and its mirrored goals are symmetric about y = 0, so
+    the box at (x, −y, −yaw) is seen as the image of (x, y, yaw) flipped left to right, with the same γ."""
+    b = PybulletBackend(single_object())
+    b.start(0)
+    try:
+        box, head = CATALOG["box"], 1.0
+        for (x, y, yaw), z in [((0.34, 0.04, 0.5), 0.18), ((0.34, 0.09, 0.3), 0.18), ((0.42, 0.02, 1.1), 0.45)]:
+            images, labels = [], []
+            for side in (1.0, -1.0):
+                b._settle([Placement(box, np.array([x, side * y, 0.0]), side * yaw, "target")], head, 0, "train")
+                images.append(b.robot.camera_model.render())
+                labels.append(b.execute(mirrored_goal(TARGET_X, 0.30, z, 10.0), grasp, 0).label)
+            seen, flipped = images[0], images[1][:, ::-1]
+            # equal but for where the rasteriser puts a depth edge: within one pixel of the same place
+            error = np.min([np.abs(seen - np.roll(flipped, shift, axis=1)) for shift in (-1, 0, 1)], axis=0)
+            assert np.median(np.abs(seen - flipped)) < 1e-4 and np.mean(error < 0.01) > 0.999
+            assert labels[0] == labels[1] and labels[0] is not None
+        assert labels[-1] == 0  # the last goal is above the box: one outcome of each kind was compared
     finally:
         b.stop()

@@ -26,7 +26,8 @@ from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.conv import ConvNet
 from graspal.pool import Pool
-from graspal.query import QueryConfig, run_episode
+from graspal.query.config import QueryConfig
+from graspal.query.loop import run_episode
 from graspal.query.sources import LiveSource
 from graspal.query.update import TorchUpdate
 from graspal.samples import Samples

@@ -30,13 +30,14 @@ from graspal.errors import ConfigError
 from graspal.schema import to_schema
 from graspal.stages.train import Train
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint
-from graspal.training.config import OptimizerConfig, TrainConfig, build_optimizer
+from graspal.training.config import OptimizerConfig, TrainConfig
 from graspal.training.data import split_by_trial, subsample_frames
 from graspal.training.evaluate import Scores, learned_nothing, object_table, write_novel_objects
 from graspal.training.fit import fit
 from graspal.training.inputs import input_check
-from graspal.training.module import balance_weights
+from graspal.training.module import balance_weights, mirrored
 from graspal.training.predict import TrialPredictions, accuracy, decide, predict_trials, probabilities
+from graspal.training.step import build_optimizer
 
 SIZE = (60, 80)
 TRAIN_BOXES = {"box-10": 10, "box-16": 16, "box-26": 26}
@@ -440,3 +441,18 @@ def test_input_check_says_when_scaling_does_not_fit_the_data(data) -> None:
 def test_bad_early_stopping_and_checkpoint_options_name_their_key(key: str, value: int) -> None:
     with pytest.raises(ConfigError, match=f"{key}={value}"):
         to_schema(TrainConfig, {key: value}, "train")
+
+
+def test_mirror_flips_the_drawn_images_only_and_a_mirrored_run_resumes_exactly(data, tmp_path) -> None:
+    z = torch.arange(24, dtype=torch.float32).view(2, 1, 3, 4)
+    out = mirrored(z, torch.tensor([True, False]))
+    assert torch.equal(out[0], z[0].flip(-1)) and torch.equal(out[1], z[1])
+    train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
+    whole, resumed, plain = small_net(seed=2), small_net(seed=2), small_net(seed=2)
+    fit(whole, train, val, adam(mirror=True), tmp_path / "whole", seed=3, trainer=epochs(3))
+    fit(small_net(seed=2), train, val, adam(mirror=True), tmp_path / "resumed", seed=3, trainer=epochs(1))  # "killed"
+    fit(resumed, train, val, adam(mirror=True), tmp_path / "resumed", seed=3, trainer=epochs(3))
+    fit(plain, train, val, adam(), tmp_path / "plain", seed=3, trainer=epochs(3))
+    assert same_weights(whole, resumed) and not same_weights(whole, plain)
+    with pytest.raises(ConfigError, match="mirror"):
+        TrainConfig(mirror="yes")

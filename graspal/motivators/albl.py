@@ -13,12 +13,14 @@ Hsu & Lin's ALBL, and what this module does in its place:
   run. Here only the drawn arm runs (a query costs one arm's computation, which is what Q_t counts),
   so the bandit is EXP3 over arms with ALBL's floor p_min (graspal.motivators.bandit).
 - *IW-ACC* (the reward of Alg. 1): IW-ACC(f, τ) = 1/(nT) Σ_{t≤τ} W_t·[y_{i_t} = f(x_{i_t})] over the
-  queried samples, W_t = 1/q_t(x_{i_t}) the inverse probability that x_{i_t} was queried, an unbiased
-  estimate of f's accuracy. Here W_t = 1/p_k(t), the probability of the arm that chose x_{i_t}: the
-  probability that x_{i_t} was queried when no other arm would have chosen it (knowing more would
-  need every arm to run), and the normaliser is K·τ (K arms, τ queries so far) in place of ALBL's
-  constant nT, so that IW-ACC estimates an accuracy at every τ. Only labels of L enter it, never the
-  test set's (QueryContext holds no test sample).
+  queried samples, W_t = 1/q_t(x_{i_t}) the inverse probability that x_{i_t} was queried, an estimate
+  of f's accuracy over the pool. Here q_t(x) = Σ_j p_j·π_j(x) over the arms, π_j(x) = 1/|U_s| for an
+  arm whose choice is uniform over U_s (Random: ``uniform``) and 1 for the drawn arm's own x*
+  otherwise; another arm's would-be x* is not computed (that would need every arm to run), so it
+  counts as not x*. The uniform arm's picks thus weigh |U_s| times more than an argmax's, and carry
+  the estimate, as RAND's do in ALBL. The normaliser is Σ_t W_t in place of ALBL's constant nT (a
+  self-normalised estimate), so IW-ACC is a weighted accuracy in [0, 1] at every τ. Only labels of L
+  enter it, never the test set's (QueryContext holds no test sample).
 - *Reward*: ALBL rewards IW-ACC(f_τ, τ) itself. Here the reward is what the query gained,
   Δ = IW-ACC(f_τ, τ) − IW-ACC(f_{τ−1}, τ) (both networks on the same queried samples), per unit of
   the time it cost, t + c_k (t = ``query_time``, c_k the arm's computation time), in units of t:
@@ -81,7 +83,6 @@ class ActiveLearningByLearning:
         self.bandit = Exp3(len(self.arms), config.p_min, config.learning_rate)
         self.flops: dict[str, int] = {}  # arm -> FLOPs of its first query (arm_cost=model)
         self.queried: dict[str, list] = {"rows": [], "labels": [], "weights": []}  # x_{i_t}, y_{i_t}, W_t
-        self.rounds = 0  # τ: queries rewarded so far
         self.before: list[int] = []  # f_{τ−1}'s predictions on the queried samples and on the pending x*
         self.pending: dict[str, Any] | None = None  # the last query's arm, p_k, c_k and |L| before it
         self.last = ""  # the arm of the last query (curve.csv's arm column)
@@ -100,6 +101,7 @@ class ActiveLearningByLearning:
         self._reward(network, context)
         k, p = self.bandit.draw(context.generator)
         arm, name = self.arms[k], self.names[k]
+        q = self._queried_probability(k, len(context.candidates.index))
         device = context.candidates.index.device
         start = _clock(device)
         if self.config.arm_cost == "model" and name not in self.flops:
@@ -112,9 +114,16 @@ class ActiveLearningByLearning:
                 else self.flops[name] / self.config.flops_per_second)
         choice = torch.tensor([int(torch.argmax(scores))], device=device)  # x*, as the query loop takes it
         self.before.append(int(predict(network, _rows(context.candidates, choice), 1).argmax(dim=1)))
-        self.pending = {"arm": k, "p": p, "cost_s": cost, "labelled": len(context.labelled)}
+        self.pending = {"arm": k, "p": p, "q": q, "cost_s": cost, "labelled": len(context.labelled)}
         self.last = name
         return scores
+
+    def _queried_probability(self, k: int, candidates: int) -> float:
+        """q_t(x*) of the arm k's x* among ``candidates`` (module docstring): Σ_j p_j·π_j(x*)."""
+        p = self.bandit.probabilities().tolist()
+        uniform = [bool(getattr(arm, "uniform", False)) for arm in self.arms]
+        return (p[k] * (1.0 / candidates if uniform[k] else 1.0)
+                + sum(pj / candidates for j, (pj, u) in enumerate(zip(p, uniform)) if u and j != k))
 
     def _reward(self, network: GraspNetwork, context: QueryContext) -> None:
         """r = Δ·t/(t + c_k) for the last query (module docstring); Δ on f_τ = ``network`` against f_{τ−1}."""
@@ -126,17 +135,16 @@ class ActiveLearningByLearning:
         if len(labelled) > pending["labelled"]:  # x* was answered: the last of L
             self.queried["rows"].append(int(labelled.index[-1]))
             self.queried["labels"].append(int(context.labels[-1]))
-            self.queried["weights"].append(1.0 / pending["p"])
+            self.queried["weights"].append(1.0 / pending["q"])
         else:  # a live trial that gave no label: nothing learned, nothing to weigh
             before = before[:-1]
-        self.rounds += 1
         rows = torch.tensor(self.queried["rows"], dtype=torch.long, device=labelled.index.device)
         history = Candidates(labelled.z, labelled.g, labelled.s, rows)
         after = predict(network, history, context.batch_size).argmax(dim=1).cpu()
         labels = torch.tensor(self.queried["labels"], dtype=torch.long)
         weights = torch.tensor(self.queried["weights"], dtype=torch.float64)
         gained = ((after == labels).double() - (torch.tensor(before, dtype=torch.long) == labels).double()) @ weights
-        delta = float(gained) / (len(self.arms) * self.rounds)
+        delta = float(gained / weights.sum()) if len(weights) else 0.0
         t = self.config.query_time
         reward = delta if math.isinf(t) else delta * t / (t + pending["cost_s"])
         self.bandit.update(pending["arm"], reward, pending["p"])
@@ -150,14 +158,13 @@ class ActiveLearningByLearning:
         """The bandit's weights and everything its next reward needs, as plain data."""
         return {"bandit": self.bandit.state_dict(), "flops": dict(self.flops),
                 "queried": {k: list(v) for k, v in self.queried.items()},
-                "rounds": self.rounds, "before": list(self.before), "pending": self.pending, "last": self.last,
+                "before": list(self.before), "pending": self.pending, "last": self.last,
                 "arms": {n: arm.state_dict() for n, arm in zip(self.names, self.arms) if hasattr(arm, "state_dict")}}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.bandit.load_state_dict(state["bandit"])
         self.flops = {str(k): int(v) for k, v in state["flops"].items()}
         self.queried = {k: list(v) for k, v in state["queried"].items()}
-        self.rounds = int(state["rounds"])
         self.before = [int(b) for b in state["before"]]
         self.pending = state["pending"]
         self.last = str(state["last"])

@@ -11,5 +11,6 @@ class Random(Implemented):
     """R, 000 eq. (8): x* = x_i*, i* ~ Uniform(1, |U|) over all of U."""
 
     subset = False
+    uniform = True  # its x* is uniform over the candidates it scores (ALBL's importance weights count on it)
     Config = ImplementedConfig
     scorers = {"fast": fast.uniform, "reference": reference.uniform}  # "fast": the reference's one draw

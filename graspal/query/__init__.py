@@ -1,10 +1,7 @@
-"""The query stage's library: 000 §IV-D's pool-based active learning, resumable query by query."""
+"""The query stage's library: 000 §IV-D's pool-based active learning, resumable query by query.
 
-from graspal.query.config import QueryConfig
-from graspal.query.loop import Accuracy, choose, episode_streams, run_episode
-from graspal.query.update import TorchUpdate, Update
-
-__all__ = [
-    "Accuracy", "QueryConfig", "TorchUpdate", "Update", "choose", "episode_streams", "initial_labelled",
-    "run_episode",
-]
+- ``config``: QueryConfig (plain data: the command line reads it without torch)
+- ``loop``: run_episode, choose, episode_streams, Accuracy
+- ``update``: the network's update after each query (TorchUpdate)
+- ``initial``: the initial L; ``sources``: pool or live candidates; ``state``: what a resume needs
+"""

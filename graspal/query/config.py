@@ -8,7 +8,7 @@ import numpy as np
 
 from graspal.errors import require
 from graspal.options import option
-from graspal.training.step import OPTIMIZERS
+from graspal.training.config import PAPER_LR
 
 
 @dataclass
@@ -49,7 +49,7 @@ class QueryConfig:
             require(getattr(self, key) >= 0, key, getattr(self, key), "a non-negative number of steps")
         require(self.budget >= self.initial_size, "budget", self.budget,
                 f"at least the initial |L| = initial_positive + initial_negative = {self.initial_size}")
-        require(self.optimizer in OPTIMIZERS, "optimizer", self.optimizer, f"one of {', '.join(OPTIMIZERS)}")
+        require(self.optimizer in PAPER_LR, "optimizer", self.optimizer, f"one of {', '.join(PAPER_LR)}")
         require(self.lr > 0, "lr", self.lr, "a positive learning rate")
 
     @property

@@ -7,15 +7,13 @@ from contextlib import ExitStack
 from typing import Any
 
 import numpy as np
-import torch
 from omegaconf import DictConfig, OmegaConf
 
 from graspal import artifacts, schema
 from graspal.artifacts import CurveRow
 from graspal.errors import require
 from graspal.progress import progress, show
-from graspal.query import QueryConfig, run_episode
-from graspal.query.sources import LiveSource
+from graspal.query.config import QueryConfig
 from graspal.stage import Stage, StageContext
 
 CURVE_LOGGED = ("accuracy", "labelled", "selection_s", "robot_s", "update_s")  # curve.csv columns the loggers get
@@ -48,7 +46,11 @@ class Query(Stage):
         return self.sections if is_live(cfg, settings) else tuple(k for k in self.sections if k not in robot)
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
-        from graspal.loggers import log_row  # Lightning, matplotlib: loaded when the stage runs
+        import torch  # torch, Lightning, matplotlib: loaded when the stage runs, not for --help
+
+        from graspal.loggers import log_row
+        from graspal.query.loop import run_episode
+        from graspal.query.sources import LiveSource
         from graspal.report.figures import episode_curve
 
         settings: QueryConfig = ctx.settings

@@ -23,12 +23,7 @@ from omegaconf import DictConfig
 from graspal import artifacts
 from graspal.samples import Samples
 from graspal.stage import Stage, StageContext
-from graspal.training.checkpoint import load_weights
 from graspal.training.config import TrainConfig
-from graspal.training.data import first_trials, split_by_trial, subsample_frames
-from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
-from graspal.training.inputs import input_check
-from graspal.training.predict import predict_trials, probabilities
 
 
 class Train(Stage):
@@ -47,8 +42,14 @@ class Train(Stage):
         build_callbacks(cfg.get("callbacks"))
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
-        from graspal.trainer_groups import build_callbacks, trainer_factory  # Lightning: loaded when the stage runs
+        # torch and Lightning: loaded when the stage runs, not for --help
+        from graspal.trainer_groups import build_callbacks, trainer_factory
+        from graspal.training.checkpoint import load_weights
+        from graspal.training.data import first_trials, split_by_trial, subsample_frames
+        from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
         from graspal.training.fit import fit
+        from graspal.training.inputs import input_check
+        from graspal.training.predict import predict_trials, probabilities
 
         settings: TrainConfig = ctx.settings
         seed = int(ctx.cfg.seed)

@@ -1,11 +1,11 @@
 """Training grasp networks (001 §II-C–§IV) and updating them per query (000 §IV-D).
 
-- ``config``: TrainConfig, OptimizerConfig (001's RMSProp, 000's Adam), build_optimizer
+- ``config``: TrainConfig, OptimizerConfig (001's RMSProp, 000's Adam), plain data
 - ``data``: seeded batches over a graspal.pool.Pool, 001's frame subsampling, split by trial
 - ``fit``: fit (a fresh Lightning Trainer per call)
 - ``module``: the LightningModule (categorical cross-entropy)
 - ``checkpoint``: load_weights, network_from_checkpoint (``weights_only=True``, signature checked)
-- ``step``: one gradient step and the optimisers by name (the query's update, EE's look-ahead)
+- ``step``: one gradient step and the optimisers (build_optimizer; by name for the query's update, EE's look-ahead)
 - ``predict``: probabilities, accuracy, 001 §III's K-frame trial decision
 - ``evaluate``: 001 Table I per novel object, per-class accuracy, base-rate-normalised error
 """

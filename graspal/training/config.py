@@ -1,11 +1,10 @@
-"""Options of the train stage and of the optimisers both papers name."""
+"""Options of the train stage and of the optimisers both papers name (plain data: no torch here, so the
+command line starts without it)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Optional
-
-import torch
 
 from graspal.errors import require
 from graspal.options import option
@@ -37,14 +36,6 @@ class OptimizerConfig:
         return PAPER_LR[self.name] if self.lr is None else self.lr
 
 
-def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:
-    """The torch optimiser ``config`` names, over ``params``."""
-    if config.name == "rmsprop":
-        return torch.optim.RMSprop(params, lr=config.learning_rate, alpha=config.alpha, eps=config.eps,
-                                   weight_decay=config.weight_decay)
-    return torch.optim.Adam(params, lr=config.learning_rate, eps=config.eps, weight_decay=config.weight_decay)
-
-
 @dataclass
 class TrainConfig:
     """How the train stage fits a network to the labelled training set (Wong et al. 2016 §II-C–§IV); the
@@ -59,6 +50,9 @@ class TrainConfig:
     predictions_per_trial: int = option(5, "K frames whose summed predictions decide a trial (Wong et al. 2016 §III)")
     eval_batch_size: int = option(256, "forward batch size for validation and prediction")
     class_balance: bool = option(False, "weight the cross-entropy by inverse class frequency of the training set")
+    mirror: bool = option(
+        False, "mirror each training image left to right with probability 1/2 (a robot symmetric about the "
+        "camera's vertical plane, whose goals mirror too: the mirrored scene has the same γ)")
     patience: int = option(0, "stop after this many epochs without a better held-out accuracy; 0: train every epoch")
     checkpoint_every: int = option(
         10, "last.ckpt every this many epochs (and at the last); best.ckpt on each improvement")
@@ -73,6 +67,7 @@ class TrainConfig:
                 "a positive integer")
         require(self.eval_batch_size > 0, "eval_batch_size", self.eval_batch_size, "a positive integer")
         require(isinstance(self.class_balance, bool), "class_balance", self.class_balance, "true or false")
+        require(isinstance(self.mirror, bool), "mirror", self.mirror, "true or false")
         require(isinstance(self.patience, int) and self.patience >= 0, "patience", self.patience,
                 "a non-negative number of epochs (0: no early stopping)")
         require(self.checkpoint_every > 0, "checkpoint_every", self.checkpoint_every, "a positive number of epochs")

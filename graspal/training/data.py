@@ -11,8 +11,8 @@ from graspal.errors import InputError
 from graspal.pool import Pool
 from graspal.samples import Samples
 
-# Stream tags for derive_seed, so shuffling and dropout of one run never share a random stream.
-SHUFFLE, DROPOUT, MINIBATCH = 0, 1, 2
+# Stream tags for derive_seed, so shuffling, dropout and mirroring of one run never share a random stream.
+SHUFFLE, DROPOUT, MINIBATCH, MIRROR = 0, 1, 2, 3
 
 
 def derive_seed(seed: int, *keys: int) -> int:

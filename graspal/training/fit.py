@@ -219,7 +219,7 @@ def _train(network: nn.Module, train: Samples, val: Samples, config: TrainConfig
     """Lightning's fit from scratch or from ``resume``; the history of every epoch."""
     train_pool = Pool.of(train)
     weights = balance_weights(train_pool.y) if config.class_balance else None
-    module = GraspModule(network, config.optimizer, seed, record, weights)
+    module = GraspModule(network, config.optimizer, seed, record, weights, config.mirror)
     with warnings.catch_warnings():
         for message in QUIET:
             warnings.filterwarnings("ignore", message=message)

@@ -8,8 +8,9 @@ import torch.nn.functional as F
 from torch import nn
 
 from graspal.training.checkpoint import FORMAT
-from graspal.training.config import OptimizerConfig, build_optimizer
-from graspal.training.data import DROPOUT, derive_seed
+from graspal.training.config import OptimizerConfig
+from graspal.training.step import build_optimizer
+from graspal.training.data import DROPOUT, MIRROR, derive_seed
 
 
 def balance_weights(y: torch.Tensor) -> torch.Tensor:
@@ -22,21 +23,28 @@ def balance_weights(y: torch.Tensor) -> torch.Tensor:
     return torch.where(counts > 0, counts.sum() / (present * counts.clamp(min=1)), 1.0).float()
 
 
+def mirrored(z: torch.Tensor, flip: torch.Tensor) -> torch.Tensor:
+    """Depth images (N, …, W) with the rows where ``flip`` (N,) bool is set mirrored left to right."""
+    flip = flip.to(z.device).view(-1, *([1] * (z.dim() - 1)))
+    return torch.where(flip, z.flip(-1), z)
+
+
 class GraspModule(L.LightningModule):
     """Trains a grasp network with L = −(1/N) Σ_i Σ_j t_ij log p_ij (001 §II-D), RMSProp or Adam.
 
     ``class_weights`` (2,), when given, weighs each sample's term by its class (``balance_weights``);
-    the validation loss stays unweighted.
+    the validation loss stays unweighted. ``mirror``: each training image is flipped left to right
+    with probability 1/2 (``TrainConfig.mirror``), the goal and head angle left as they are.
 
-    Randomness: dropout masks come from a generator reseeded from (seed, epoch) at every epoch,
-    so a resumed run repeats the uninterrupted one. ``history`` holds one row per finished epoch
+    Randomness: dropout masks and mirror draws come from generators reseeded from (seed, epoch) at
+    every epoch, so a resumed run repeats the uninterrupted one. ``history`` holds one row per finished epoch
     (epoch counted from 1, mean train loss, val loss, val accuracy) and travels in checkpoints
     with ``record`` (the run's network/config record, plain types only). The loggers receive each
     row and every step's loss with ``epoch`` counted from 1 as well (Lightning's own counts from 0).
     """
 
     def __init__(self, network: nn.Module, optimizer: OptimizerConfig, seed: int, record: dict,
-                 class_weights: torch.Tensor | None = None) -> None:
+                 class_weights: torch.Tensor | None = None, mirror: bool = False) -> None:
         super().__init__()
         self.network = network
         self.register_buffer("class_weights", class_weights, persistent=False)
@@ -45,6 +53,7 @@ class GraspModule(L.LightningModule):
         self.record = record
         self.history: list[dict[str, float]] = []
         self.generator = torch.Generator()
+        self.mirror = torch.Generator() if mirror else None
         self._train = torch.zeros(2, dtype=torch.float64)  # Σ loss·n, Σ n over the epoch
         self._val = torch.zeros(3, dtype=torch.float64)  # Σ loss·n, Σ correct, Σ n
         self.save_hyperparameters({"seed": seed}, logger=False)  # the run's whole config reaches the loggers apart
@@ -54,10 +63,14 @@ class GraspModule(L.LightningModule):
 
     def on_train_epoch_start(self) -> None:
         self.generator.manual_seed(derive_seed(self.seed, DROPOUT, self.current_epoch))
+        if self.mirror is not None:
+            self.mirror.manual_seed(derive_seed(self.seed, MIRROR, self.current_epoch))
         self._train.zero_()
 
     def training_step(self, batch, batch_idx: int) -> torch.Tensor:
         z, g, s, y = batch
+        if self.mirror is not None:
+            z = mirrored(z, torch.rand(len(z), generator=self.mirror) < 0.5)
         loss = F.cross_entropy(self.network(z, g, s, self.generator), y, weight=self.class_weights)
         self._train += torch.tensor([loss.item() * len(y), len(y)], dtype=torch.float64)
         self.log_dict({"train_loss_step": loss, "epoch": float(self.current_epoch + 1)}, on_step=True,

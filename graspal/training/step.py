@@ -1,7 +1,7 @@
 """One gradient step on labelled samples: the query's update after each query and EE's look-ahead (000 §IV-D).
 
 Both build their optimiser here, by the names both papers use ("adam" of 000 §IV-B, "rmsprop" of
-001 §II-D), as the train stage builds it (:func:`graspal.training.config.build_optimizer`).
+001 §II-D), as the train stage builds it (:func:`build_optimizer`).
 """
 
 from __future__ import annotations
@@ -13,14 +13,21 @@ import torch.nn.functional as F
 
 from graspal.errors import require
 from graspal.networks.base import GraspNetwork, kept_mode
-from graspal.training.config import PAPER_LR, OptimizerConfig, build_optimizer
+from graspal.training.config import PAPER_LR, OptimizerConfig
 
-OPTIMIZERS = tuple(PAPER_LR)  # the optimisers both papers name: "rmsprop" (001), "adam" (000)
+
+
+def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:
+    """The torch optimiser ``config`` names, over ``params``."""
+    if config.name == "rmsprop":
+        return torch.optim.RMSprop(params, lr=config.learning_rate, alpha=config.alpha, eps=config.eps,
+                                   weight_decay=config.weight_decay)
+    return torch.optim.Adam(params, lr=config.learning_rate, eps=config.eps, weight_decay=config.weight_decay)
 
 
 def optimizer(name: str, lr: float, parameters: Any) -> torch.optim.Optimizer:
     """The optimiser ``name`` ("adam" of 000 §IV-B, "rmsprop" of 001) at rate ``lr``, as training builds it."""
-    require(name in OPTIMIZERS, "optimizer", name, f"one of {', '.join(OPTIMIZERS)}")
+    require(name in PAPER_LR, "optimizer", name, f"one of {', '.join(PAPER_LR)}")
     return build_optimizer(parameters, OptimizerConfig(name=name, lr=lr))
 
 
