@@ -13,6 +13,7 @@
 # away: train.optimizer.name=rmsprop train.optimizer.lr=1e-5 trainer.max_epochs=250 train.subsample=0.25.
 stages: [train]
 backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexive grasp); the scene alone decides γ
+  head_tilt: [1.0, 1.0]    # 001 §II-D: the network sees the depth image alone, so the head keeps one angle
   goals:
     x_left: [0.34, 0.34]
     y_left: [0.30, 0.30]
