@@ -131,3 +131,27 @@ def test_no_srun_warning_where_slurm_is_installed(tmp_path: Path, monkeypatch: p
         warnings.filterwarnings("error", message=".*srun.*")
         build_trainer(trainer_factory(cfg.trainer), [], [], tmp_path)
         make_fabric(cfg, tmp_path)
+
+
+def test_graspals_trainer_logs_lightnings_setup_but_not_its_advertisement(tmp_path: Path) -> None:
+    import logging
+
+    import lightning as L
+
+    seen: list[str] = []
+    handler = logging.Handler()
+    handler.emit = lambda record: seen.append(record.getMessage())  # type: ignore[method-assign]
+    rank_zero = logging.getLogger("lightning.pytorch.utilities.rank_zero")
+    rank_zero.addHandler(handler)
+    try:
+        cfg = compose_run(["~logger", "fabric.accelerator=cpu"])
+        build_trainer(trainer_factory(cfg.trainer), [], [], tmp_path)
+        graspals = list(seen)
+        for f in list(rank_zero.filters):  # the same Trainer without graspal's filter tells the tip
+            rank_zero.removeFilter(f)
+        seen.clear()
+        L.Trainer(logger=False, accelerator="cpu", devices=1)
+    finally:
+        rank_zero.removeHandler(handler)
+    assert any("GPU available" in m for m in graspals) and not any("Tip" in m for m in graspals)
+    assert any("Tip" in m for m in seen)

@@ -8,11 +8,13 @@ explicit because graspal's Slurm jobs are launched by Hydra's submitit launcher,
 Lightning's own detection would look for ``srun`` on every Trainer (and warn that it is available but
 not used), or, inside a Slurm job, take ``SLURMEnvironment`` and install its SIGUSR1 requeue handler,
 which is submitit's business there. (``Trainer.fit`` still probes for Slurm's own resume checkpoint;
-graspal resumes from last.ckpt, and fit keeps that probe's warning quiet.)
+graspal resumes from last.ckpt, and fit keeps that probe's warning quiet.) Lightning's advertisement
+for its cloud logger, logged at every Trainer, is left out of graspal's logs.
 """
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -35,9 +37,20 @@ OWNED = {  # Trainer arguments graspal sets, and why
 }
 
 
+class _NoTips(logging.Filter):
+    """Drops Lightning's "💡 Tip: …" records (an advertisement, not about the run)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith("💡 Tip")
+
+
+_NO_TIPS = _NoTips()
+
+
 def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[L.Callback],
                   out_dir: Path | None) -> L.Trainer:
     """A fresh Trainer from the user's options (``make``) and graspal's own settings (:data:`OWNED`)."""
+    logging.getLogger("lightning.pytorch.utilities.rank_zero").addFilter(_NO_TIPS)  # once: a set of filters
     return make(
         logger=list(loggers) or False,
         callbacks=callbacks,
