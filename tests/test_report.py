@@ -279,3 +279,14 @@ def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_noth
     assert "- conv1 (0): novel objects, per trial (K = 5): the network predicts γ = 0 for every trial" in md
     rows = _read_csv(tmp_path / "out" / "accuracy.csv")
     assert [r["novel_objects_per_trial_accuracy"] for r in rows] == ["0.68", "0.85"]
+
+
+def test_a_network_trained_with_several_seeds_shows_the_spread_of_its_runs(tmp_path: Path):
+    for i, trial in enumerate((0.85, 0.75)):
+        blocks = {"heldout_training_objects": (0.9, 0.55), "novel_objects_per_sample": (0.8, 0.6),
+                  "novel_objects_per_trial": (trial, 0.68)}
+        _train_job(tmp_path / "sweep" / str(i), "conv3", i, 0.9, blocks, [])
+    md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
+    assert "| conv3 | 2 | 0.900 ± 0.000 (0.550) | 0.800 ± 0.000 (0.600) | 0.800 ± 0.071 (0.680) |" in md
+    (row,) = _read_csv(tmp_path / "out" / "accuracy.csv")
+    assert float(row["novel_objects_per_trial_accuracy_sd"]) == pytest.approx(0.1 / 2 ** 0.5)

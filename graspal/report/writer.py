@@ -222,17 +222,22 @@ def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[Train
     heads = {"heldout_training_objects": "held-out training objects, per sample",
              "novel_objects_per_sample": "novel objects, per sample",
              "novel_objects_per_trial": "novel objects, per trial (K summed predictions)"}
-    shown, numbers = [], Csv(("network", "runs", *(f"{k}_{m}" for k in heads for m in ("accuracy", "majority"))))
+    shown, numbers = [], Csv(("network", "runs", *(f"{k}_{m}" for k in heads for m in ("accuracy", "majority")),
+                              *(f"{k}_accuracy_sd" for k in heads)))
     for net in networks:
         runs = [r.scores for r in train if r.job.network == net and r.scores is not None]
         if runs:
             means = [float(np.mean([r[k][i] for r in runs])) for k in heads for i in (0, 1)]
-            shown.append((net, str(len(runs)), *(f"{a:.3f} ({m:.3f})" for a, m in zip(means[::2], means[1::2]))))
-            numbers.rows.append((net, len(runs), *means))
+            sds = [float(np.std([r[k][0] for r in runs], ddof=1)) if len(runs) > 1 else float("nan") for k in heads]
+            spread = [f" ± {sd:.3f}" if len(runs) > 1 else "" for sd in sds]
+            shown.append((net, str(len(runs)), *(f"{a:.3f}{pm} ({m:.3f})"
+                                                 for a, pm, m in zip(means[::2], spread, means[1::2]))))
+            numbers.rows.append((net, len(runs), *means, *sds))
     if shown:
         rep.add(Table(("network", "runs", *heads.values()), tuple(shown),
-                      "Accuracy, mean over runs at each run's best epoch; in brackets, the accuracy of always "
-                      "predicting the majority class (the base rate to beat)."))
+                      "Accuracy, mean (± sample sd, ddof = 1, where a network has several runs: other seeds, so "
+                      "other initial weights, held-out trials and batches) over runs at each run's best epoch; "
+                      "in brackets, the accuracy of always predicting the majority class (the base rate to beat)."))
         rep.csv("accuracy.csv", numbers)
     warned = tuple(f"{r.job.network} ({rep.name(r.job.path)}): {w}" for r in train for w in r.warnings)
     if warned:
