@@ -13,7 +13,9 @@ ROS, and the ROS bridge's defaults name its joints and links.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
+from xml.etree import ElementTree
 
 URDF = Path(__file__).parent / "assets" / "ubot.urdf"
 HANDS = ("left", "right")
@@ -38,3 +40,17 @@ def hand_frame(hand: str) -> str:
 
 
 FRAME_LINK = {HEAD_FRAME: "head", **{hand_frame(h): HAND_LINK[h] for h in HANDS}}  # frame → URDF link
+
+
+@lru_cache(maxsize=1)
+def paddle_extents() -> tuple[float, float, float]:
+    """The paddle hands' collision box (x along the reach, y across the squeeze, z up), m, from the URDF.
+
+    Both hands carry the same paddle; where they differ, the URDF is refused.
+    """
+    links = {link.get("name"): link for link in ElementTree.parse(URDF).getroot().iter("link")}
+    sizes = {tuple(float(v) for v in links[HAND_LINK[h]].find("collision/geometry/box").get("size").split())
+             for h in HANDS}
+    if len(sizes) != 1:
+        raise ValueError(f"{URDF}: the hands' paddles differ ({sorted(sizes)}); expected one paddle size")
+    return sizes.pop()

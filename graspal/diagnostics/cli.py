@@ -1,8 +1,9 @@
 """`graspal learnability RUN [options]`: how learnable a collected run's labels are (a printed table).
 
 Reads the run's recorded trials (``RUN/collect``), prints and writes ``learnability.md`` and
-``learnability.json``: the privileged ceiling per training-set size (:mod:`.ceiling`) and, on a
-pybullet run, the label repeatability of replayed trials (:mod:`.repeatability`).
+``learnability.json``: the privileged ceiling per training-set size (:mod:`.ceiling`), the outcome
+against the paddles' overlap with the target (:mod:`.overlap`) and, on a pybullet run, the label
+repeatability of replayed trials (:mod:`.repeatability`).
 """
 
 from __future__ import annotations
@@ -55,6 +56,7 @@ def _run(args: argparse.Namespace) -> int:
     from graspal import schema
     from graspal.diagnostics.ceiling import ceiling
     from graspal.diagnostics.features import features
+    from graspal.diagnostics.overlap import outcome_by_overlap, whole_paddle_by_target
     from graspal.diagnostics.repeatability import agreement, replay_trials
     from graspal.recording import read_header, read_trials
     from graspal.artifacts import read_sources
@@ -77,7 +79,18 @@ def _run(args: argparse.Namespace) -> int:
                      "novel objects (geometry)", "novel base rate"),
                     [(c.train_trials, c.held_out, c.held_out_geometry, c.held_out_base, c.novel, c.novel_base)
                      for c in ceilings])
-    report = {"run": str(args.run), "ceiling": [asdict(c) for c in ceilings]}
+    bands = outcome_by_overlap(data)
+    lines += ["", "## The outcome against the paddles' overlap with the target (training-object trials)", "",
+              "The share of the paddles' length that faces the target's box at the goal. Where γ turns from "
+              "0 to 1 over a narrow band, the labels are a matter of locating the object; where whole "
+              "paddles against it leave γ open, also of its shape, yaw and contact.", ""]
+    lines += _table(("paddle length against the target", "trials", "γ = 1"),
+                    [(b.name, b.trials, b.converged) for b in bands if b.trials])
+    whole = whole_paddle_by_target(data)
+    lines += ["", "Per target, with whole paddles against it:", "",
+              *_table(("target", "trials", "γ = 1"), whole)]
+    report = {"run": str(args.run), "ceiling": [asdict(c) for c in ceilings], "overlap": [asdict(b) for b in bands],
+              "whole_paddle": [{"target": t, "trials": n, "converged": r} for t, n, r in whole]}
     if args.replays:
         config = OmegaConf.create(read_header(shards[0]).config)
         if "PybulletBackend" not in str(OmegaConf.select(config, "backend._target_")):

@@ -2,7 +2,8 @@
 
 The ceiling of :mod:`graspal.diagnostics.ceiling` learns γ from these instead of from (z, g, s):
 the target's identity, its pose, the goal relative to it (000 §IV-C's g in the target's frame),
-its extents where the backend's object catalog knows them, and how high distractors stack on it.
+its extents where the backend's object catalog knows them, how high distractors stack on it, and how
+much of the paddles' length faces the target (:func:`paddle_overlap`).
 """
 
 from __future__ import annotations
@@ -14,12 +15,13 @@ from typing import Callable, Iterable
 import numpy as np
 
 from graspal.labelling import target_name
-from graspal.trial import Trial
+from graspal.robot_model import paddle_extents
+from graspal.trial import Goal, Trial
 
 Extents = Callable[[str], tuple[float, float, float] | None]  # an object's upright (x, y, z) extents, m
 
 GEOMETRY = ("goal_dx", "goal_dy", "goal_dz", "target_x", "target_y", "target_yaw", "extent_along",
-            "extent_across", "extent_up", "stack_top", "distractors")
+            "extent_across", "extent_up", "stack_top", "distractors", "paddle_overlap")
 
 
 def yaw_of(quaternion: tuple[float, float, float, float]) -> float:
@@ -57,8 +59,24 @@ def trial_features(trial: Trial, extents: Extents) -> list[float]:
     near = [o.position[2] for o in trial.objects
             if o.role != "target" and math.dist(o.position[:2], target.position[:2]) < 0.1]
     top = max(near, default=target.position[2])
+    overlap = paddle_overlap(trial.goal, target.position[0], across)
     return [c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2], target.position[0], target.position[1], yaw,
-            along, across, up, top, len(trial.objects) - 1]
+            along, across, up, top, len(trial.objects) - 1, overlap]
+
+
+def paddle_overlap(goal: Goal, target_x: float, across: float) -> float:
+    """The share of the paddles' length, along x, that lies against the target at the goal (000 §IV-C's g).
+
+    Each paddle spans goal x ± half its length (the robot model's paddle); the target spans
+    target_x ± across / 2. 1: both whole paddles face the target; negative: the gap, in paddle lengths.
+    The smaller of the two hands'; NaN where the target's extent is unknown.
+    """
+    if math.isnan(across):
+        return math.nan
+    length = paddle_extents()[0]
+    share = min(min(x + length / 2, target_x + across / 2) - max(x - length / 2, target_x - across / 2)
+                for x in (goal.left[0], goal.right[0])) / length
+    return round(share, 9)  # whole paddles give exactly 1
 
 
 def features(trials: Iterable[Trial], extents: Extents) -> Features:

@@ -18,6 +18,7 @@ graspal -m +experiment=wong2016 from_run=$D/data-seed0 network=conv1,conv3 train
     hydra.sweep.dir=$D/sizes
 # The labels' own limits: repeatability under replay, and the privileged classifier at each size.
 graspal learnability $D/data-seed0 --sizes 150 300 600 1200 --replays 3 --replay-trials 60 --out $OUT/learnability
+graspal learnability $D/data-seed1 --replays 0 --out $OUT/learnability-seed1
 graspal report $D/size150 --out $OUT/size150
 graspal report $D/seed1 --out $OUT/seed1
 graspal report $D/size150 $D/sizes --out $OUT/sizes
