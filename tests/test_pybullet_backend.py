@@ -9,6 +9,7 @@ import pytest
 
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet.backend import PybulletBackend
+from graspal.backends.pybullet.config import RobotConfig
 from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress
@@ -165,6 +166,36 @@ def test_config_rejects_overlapping_object_sets() -> None:
         SceneSampler.Config(train_objects=["no_such_object"])
     with pytest.raises(ConfigError, match="control_hz"):
         PybulletBackend.Config(control_hz=7)
+
+
+def test_the_paddles_take_their_friction_from_the_config() -> None:
+    config = single_object(robot=RobotConfig(pad_friction=2.0, pad_spinning_friction=0.05, pad_rolling_friction=0.01))
+    b = PybulletBackend(config)
+    b.start(0)
+    b.new_scene(1, "train")
+    for link in b.robot.hand_link.values():
+        info = b.client.getDynamicsInfo(b.robot.body, link)
+        assert (info[1], info[6], info[7]) == pytest.approx((2.0, 0.01, 0.05))  # lateral, rolling, spinning
+    b.stop()
+    with pytest.raises(ConfigError, match="pad_spinning_friction"):
+        RobotConfig(pad_spinning_friction=-0.1)
+
+
+def test_a_scene_settles_until_its_objects_are_still_before_its_snapshot() -> None:
+    """Distractors dropped on top of others are still falling after settle_s; the snapshot waits for them."""
+    scenes = SceneSampler.Config(target_x=[0.15, 0.65], target_y=[-0.1, 0.1])
+    settled = {}  # (speed at the snapshot, seconds settled) per scene
+    for limit in (0.3, 2.0):
+        b = PybulletBackend(PybulletBackend.Config(scenes=scenes, settle_s=0.3, settle_max_s=limit))
+        b.start(0)
+        settled[limit] = [(b.new_scene(seed, "train") and b.objects.speed(), b.robot.time()) for seed in range(20)]
+        b.stop()
+    moving = [seed for seed, (v, _) in enumerate(settled[0.3]) if v > 0.05]
+    assert len(moving) >= 3  # without waiting, objects still move at the snapshot
+    assert all(v < 0.01 or t == pytest.approx(2.0) for v, t in settled[2.0])  # still, or waited settle_max_s
+    assert sum(settled[2.0][seed][0] < 0.01 for seed in moving) > len(moving) / 2  # most come to rest
+    with pytest.raises(ConfigError, match="settle_max_s"):
+        PybulletBackend.Config(settle_s=1.0, settle_max_s=0.5)
 
 
 WONG2016_Z = 0.15  # the wong2016 preset's fixed grasp height (conf/app/experiment/wong2016.yaml)

@@ -82,7 +82,6 @@
     <inertial><origin xyz="0 0 0"/><mass value="0.2"/><inertia ixx="0.00030" ixy="0" ixz="0" iyy="0.00040" iyz="0" izz="0.00030"/></inertial>
     <visual><origin xyz="0 0 0"/><geometry><box size="0.1 0.04 0.12"/></geometry><material name="pad"><color rgba="0.9 0.5 0.1 1"/></material></visual>
     <collision><origin xyz="0 0 0"/><geometry><box size="0.1 0.04 0.12"/></geometry></collision>
-    <contact><lateral_friction value="1.2"/></contact>
   </link>
   <joint name="r_shoulder_roll" type="revolute">
     <parent link="base_link"/><child link="r_shoulder"/>
@@ -135,6 +134,5 @@
     <inertial><origin xyz="0 0 0"/><mass value="0.2"/><inertia ixx="0.00030" ixy="0" ixz="0" iyy="0.00040" iyz="0" izz="0.00030"/></inertial>
     <visual><origin xyz="0 0 0"/><geometry><box size="0.1 0.04 0.12"/></geometry><material name="pad"><color rgba="0.9 0.5 0.1 1"/></material></visual>
     <collision><origin xyz="0 0 0"/><geometry><box size="0.1 0.04 0.12"/></geometry></collision>
-    <contact><lateral_friction value="1.2"/></contact>
   </link>
 </robot>

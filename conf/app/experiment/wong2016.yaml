@@ -14,6 +14,7 @@
 stages: [train]
 backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexive grasp); the scene alone decides γ
   head_tilt: [1.0, 1.0]    # 001 §II-D: the network sees the depth image alone, so the head keeps one angle
+  settle_max_s: 2.0        # the snapshot waits until every object is still: the image shows the scene the trial meets
   goals:
     x_left: [0.34, 0.34]
     y_left: [0.30, 0.30]
@@ -21,6 +22,11 @@ backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexiv
   scenes:                  # objects anywhere in front of the robot, so a graspable one is straddled about half the time
     target_x: [0.15, 0.65]
     target_y: [-0.10, 0.10]
+controller:                # COMPRESS settles before it is judged: at ε1 = 0.15 /s it stopped at a force peak, and
+  compress:                # grasps holding the target at 11–14 N were labelled QUIESCENT (docs/results/wong2016)
+    eps1: 0.05
+    eps2: 0.08             # both hands within ~28% of F_ref: pressing, not slipping
+    max_duration_s: 3.0
 collect:
   trials: 225
   test_fraction: 0.334     # 75 of 225 trials on novel objects

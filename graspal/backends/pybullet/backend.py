@@ -129,10 +129,18 @@ class PybulletBackend:
         return self._settle(placements, float(scene.uniform(*self.config.head_tilt)), seed, split)
 
     def _settle(self, placements: list[Placement], head: float, seed: int, split: str) -> Observation:
-        """Build ``placements`` in a reset world, let them settle, snapshot; the observation."""
+        """Build ``placements`` in a reset world, let them settle, snapshot; the observation.
+
+        The scene settles for ``settle_s``, then on until every object is still (an object still
+        rolling or sliding at the snapshot would move in a way no depth image of it shows), for at
+        most ``settle_max_s``.
+        """
         client, robot, objects = self._world(placements)
         robot.rest(head)
-        for _ in range(round(self.config.settle_s * self.config.control_hz)):
+        c = self.config
+        for step in range(round(c.settle_max_s * c.control_hz)):
+            if step >= round(c.settle_s * c.control_hz) and objects.speed() < c.still_speed:
+                break
             robot.step()
         self._scene = Scene(seed, split, objects.poses(), broken=objects.lost(self.bounds))
         self._snapshot = client.saveState()

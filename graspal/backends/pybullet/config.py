@@ -50,6 +50,9 @@ class RobotConfig:
     max_torque: float = option(40.0, "arm joint torque limit, N·m")
     wrist_force: float = option(20.0, "wrist and head position-motor force limit, N·m")
     home: list[float] = option([0.12, 0.34, 0.32], "left hand's rest, m (right mirrored)")
+    pad_friction: float = option(1.2, "lateral friction of the paddles (Bullet multiplies it by the object's)")
+    pad_spinning_friction: float = option(0.0, "torsional friction of the paddles about a contact's normal, m")
+    pad_rolling_friction: float = option(0.0, "rolling friction of the paddles, m")
 
     def __post_init__(self) -> None:
         require(self.kp > 0, "kp", self.kp, "a positive stiffness")
@@ -57,6 +60,8 @@ class RobotConfig:
         require(self.max_torque > 0, "max_torque", self.max_torque, "a positive torque")
         require(self.wrist_force > 0, "wrist_force", self.wrist_force, "a positive torque")
         require(len(self.home) == 3, "home", self.home, "3 numbers (x, y, z) in m")
+        for key in ("pad_friction", "pad_spinning_friction", "pad_rolling_friction"):
+            require(getattr(self, key) >= 0, key, getattr(self, key), "a non-negative coefficient")
 
 
 @dataclass
@@ -101,7 +106,9 @@ class PybulletConfig:
     control_hz: int = option(40, "control rate (one controller step per period), Hz; divides physics_hz")
     frame_hz: float = option(10.0, "depth frames per second of simulated time (Wong et al. 2016 §II-C: 10 Hz)")
     solver_iterations: int = option(50, "pybullet's numSolverIterations")
-    settle_s: float = option(0.3, "a new scene settles this long before its snapshot, s")
+    settle_s: float = option(0.3, "a new scene settles at least this long before its snapshot, s")
+    settle_max_s: float = option(0.3, "and on until every object is still, at most this long, s (wong2016: 2)")
+    still_speed: float = option(0.01, "an object is still below this speed, m/s")
     head_tilt: list[float] = option([0.85, 1.15], "range of the random head angle s, rad")
     bounds: list[float] = option([-0.5, 2.0, -1.5, 1.5, -0.2, 2.0], "objects beyond: blow-up")
     floor_friction: float = option(0.8, "lateral friction of the floor")
@@ -119,6 +126,9 @@ class PybulletConfig:
                 f"a rate in (0, control_hz={self.control_hz}]")
         require(self.solver_iterations > 0, "solver_iterations", self.solver_iterations, "a positive integer")
         require(self.settle_s >= 0, "settle_s", self.settle_s, "a non-negative number of seconds")
+        require(self.settle_max_s >= self.settle_s, "settle_max_s", self.settle_max_s,
+                f"at least settle_s={self.settle_s} s")
+        require(self.still_speed > 0, "still_speed", self.still_speed, "a positive speed in m/s")
         require(len(self.head_tilt) == 2 and self.head_tilt[0] <= self.head_tilt[1], "head_tilt",
                 self.head_tilt, "a range [low, high] in rad")
         require(len(self.bounds) == 6, "bounds", self.bounds, "[x0, x1, y0, y1, z0, z1] in m")

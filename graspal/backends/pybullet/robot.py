@@ -66,6 +66,10 @@ class PybulletRobot:
         self.limits = {h: (np.array([limits[j][0] for j in self.arm[h]]), np.array([limits[j][1] for j in self.arm[h]]))
                        for h in HANDS}
         client.setJointMotorControlArray(self.body, self.servoed, p.VELOCITY_CONTROL, forces=[0.0] * len(self.servoed))
+        for link in self.hand_link.values():
+            client.changeDynamics(self.body, link, lateralFriction=config.pad_friction,
+                                  spinningFriction=config.pad_spinning_friction,
+                                  rollingFriction=config.pad_rolling_friction)
         self.refresh_colliders()
         self.home = self._solve_home() if home is None else np.array(home)  # arm joints at config.home
         self.reference = np.zeros(len(self.servoed))

@@ -110,6 +110,10 @@ class SceneObjects:
             out.append(SceneObject(pl.spec.name, tuple(pos), tuple(orn), pl.role, size=pl.spec.size))
         return out
 
+    def speed(self) -> float:
+        """The fastest object's linear speed, m/s (0 for an empty scene)."""
+        return max((float(np.linalg.norm(self.client.getBaseVelocity(body)[0])) for body in self.bodies), default=0.0)
+
     def lost(self, bounds: np.ndarray) -> str:
         """Why the scene is broken (an object non-finite or thrown out of ``bounds`` (2, 3)), or ""."""
         for pl, body in zip(self.placed, self.bodies):
