@@ -22,10 +22,10 @@ C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.
 TARGET_X = 0.34  # the single-object scenes put their target here, at y = 0
 
 
-def single_object(train: str = "box", test: str = "marker", **changes) -> PybulletBackend.Config:
-    """Scenes of one target at (TARGET_X, 0), no distractors."""
+def single_object(train: str = "box", test: str = "marker", y: float = 0.0, **changes) -> PybulletBackend.Config:
+    """Scenes of one target at (TARGET_X, y), no distractors."""
     scenes = SceneSampler.Config(train_objects=[train], test_objects=[test], train_distractors=[0, 0],
-                                 test_distractors=[0, 0], target_x=[TARGET_X, TARGET_X], target_y=[0.0, 0.0])
+                                 test_distractors=[0, 0], target_x=[TARGET_X, TARGET_X], target_y=[y, y])
     return PybulletBackend.Config(scenes=scenes, **changes)
 
 
@@ -76,7 +76,7 @@ def test_a_goal_in_empty_space_quiesces(backend, grasp) -> None:
 
 
 def test_a_non_graspable_novel_object_quiesces(backend, grasp) -> None:
-    t = trial(backend, grasp, 2, "test", z=0.1)  # the 3 cm marker: narrower than the closest hands
+    t = trial(backend, grasp, 2, "test", z=0.1)  # the marker, lying: lower and narrower than the paddles
     assert t.split == "test" and t.objects[0].name == "marker" and t.objects[0].role == "target"
     assert t.outcome is Q and t.label == 0, t.reason
 
@@ -201,10 +201,12 @@ def test_a_scene_settles_until_its_objects_are_still_before_its_snapshot() -> No
 WONG2016_Z = 0.15  # the wong2016 preset's fixed grasp height (conf/app/experiment/wong2016.yaml)
 
 
+@pytest.mark.parametrize("y", [0.0, 0.06, -0.075], ids=["centred", "nearer-left", "nearer-right"])
 @pytest.mark.parametrize("spec", [s for s in NOVEL if not s.graspable], ids=lambda s: s.name)
-def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, grasp) -> None:
-    """Centred between the hands at the wong2016 grasp height, each fails the way its cause says."""
-    b = PybulletBackend(single_object(test=spec.name))
+def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, y, grasp) -> None:
+    """Between the hands at the wong2016 grasp height, centred or nearer one paddle (where the first to
+    touch it may tip it against the other: an upright marker wedged there), each fails the way its cause says."""
+    b = PybulletBackend(single_object(test=spec.name, y=y))
     b.start(0)
     try:
         for seed in range(3):  # three yaws

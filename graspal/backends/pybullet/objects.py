@@ -102,7 +102,8 @@ NOVEL = (
                cause="too narrow"),
     ObjectSpec("umbrella", CUBE, (0.60, 0.035, 0.035), 0.3, False, color=(0.1, 0.1, 0.5), cause="too low"),
     ObjectSpec("jenga_flat", "jenga/jenga.obj", (0.15, 0.05, 0.03), 0.05, False, cause="too low"),
-    ObjectSpec("marker", CUBE, (0.03, 0.03, 0.14), 0.03, False, color=(0.1, 0.1, 0.1), cause="too narrow"),
+    # a marker lies on its side; standing, an off-centre one tipped against a paddle and wedged there
+    ObjectSpec("marker", CUBE, (0.14, 0.03, 0.03), 0.03, False, color=(0.1, 0.1, 0.1), cause="too small"),
 )
 
 DISTRACTORS = (
