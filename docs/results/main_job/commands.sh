@@ -13,6 +13,10 @@ for seed in 0 1 2 3; do
 done
 graspal report $D/s{0,1,2,3}-m0.3 --out $OUT/settle-0.3s
 graspal report $D/s{0,1,2,3}-m2.0 --out $OUT/settle-until-still
+# The labels' ceiling on the same trials: a classifier on the simulator's geometry (no replays).
+for seed in 0 1 2 3; do
+  graspal learnability $D/s$seed-m0.3 --replays 0 --out $OUT/learnability-seed$seed
+done
 # 900 training-object and 75 novel-object trials on the seed-1 scenes; the network on the first 225, 450, 900.
 graspal +backend=pybullet stages=[collect,label] seed=1 collect.trials=975 collect.test_fraction=0.0769231 \
     hydra.run.dir=$D/big1
