@@ -1,5 +1,8 @@
 """Training and inference speed of the conv1/conv3/conv5 grasp networks against their FLOP floor.
 
+conv3+probes is the main job's network: conv3 with the goal probes (graspal.networks.probes), whose
+sampling is not among the FLOPs counted, so its ratio shows what the probes cost.
+
 For each network: forward FLOPs per sample from its layer shapes (``ConvNet.flops``), a training step
 taken as 3× the forward (forward + the backward's two products), and the machine's float32 matmul
 rate measured in this run. The floor is the time those FLOPs need at the matmul rate; the table gives
@@ -19,6 +22,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
 from graspal.pool import Pool
 from graspal.query.update import TorchUpdate
@@ -63,8 +67,13 @@ def train_rate(net: ConvNet, seconds: float) -> float:
     return BATCH * rate(lambda: update(net, pool, rows, 1, generator), seconds)
 
 
-def measure(layers: int, seconds: float) -> dict:
-    net = ConvNet(ConvNet.Config(conv_layers=layers))
+NETWORKS = {"conv1": ConvNet.Config(conv_layers=1), "conv3": ConvNet.Config(conv_layers=3),
+            "conv3+probes": ConvNet.Config(conv_layers=3, probes=ProbeConfig(enabled=True)),
+            "conv5": ConvNet.Config(conv_layers=5)}
+
+
+def measure(config: ConvNet.Config, seconds: float) -> dict:
+    net = ConvNet(config)
     z, g, s, _ = batch(net, BATCH)
     net.eval()
 
@@ -82,7 +91,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     gflops = matmul_gflops(args.seconds)
-    rows = [measure(layers, args.seconds) for layers in (1, 3, 5)]
+    rows = [measure(config, args.seconds) for config in NETWORKS.values()]
     gflops = max(gflops, matmul_gflops(args.seconds))  # measured before and after the networks
     print(f"torch {torch.__version__}, {args.threads} threads, load average {os.getloadavg()[0]:.2f}; "
           f"float32 matmul 1024×1024: {gflops:.1f} GFLOP/s")
@@ -90,10 +99,10 @@ def main() -> None:
     header = ("network", "MFLOP/fwd", "infer/s", "floor/s", "ratio", "train/s", "floor/s", "ratio", "step ms")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for layers, m in zip((1, 3, 5), rows):
+    for name, m in zip(NETWORKS, rows):
         infer_floor = gflops * 1e9 / m["flops"]
         train_floor = infer_floor / 3
-        cells = (f"conv{layers}", f"{m['flops'] / 1e6:.2f}", f"{m['infer']:.0f}", f"{infer_floor:.0f}",
+        cells = (name, f"{m['flops'] / 1e6:.2f}", f"{m['infer']:.0f}", f"{infer_floor:.0f}",
                  f"{m['infer'] / infer_floor:.2f}", f"{m['train']:.0f}", f"{train_floor:.0f}",
                  f"{m['train'] / train_floor:.2f}", f"{1e3 * BATCH / m['train']:.0f}")
         print("| " + " | ".join(cells) + " |")

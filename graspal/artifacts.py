@@ -37,7 +37,7 @@ import numpy as np
 from graspal import atomic
 from graspal.errors import InputError
 from graspal.samples import Samples
-from graspal.trial import GOAL_SIZE
+from graspal.trial import GOAL_SIZE, Camera
 
 
 class ArtifactError(InputError):
@@ -73,13 +73,15 @@ OBJECTS = Artifact("collect", "objects.json", "a JSON object mapping target obje
 SAMPLES = {split: Artifact("label", f"{split}.npz", f"the label stage's {split} samples")
            for split in ("train", "test")}
 BALANCE = Artifact("label", "balance.json", "the label stage's γ counts per split")
+CAMERAS = Artifact("label", "cameras.json",
+                   "a JSON list of the head camera as trials recorded it: head_angle, width, height, K, robot_T_camera")
 TRAIN_SUMMARY = Artifact("train", "summary.json", "the train stage's summary")
 METRICS = Artifact("train", "epochs.csv", "the train stage's metrics, one row per epoch")
 NOVEL_OBJECTS = Artifact("train", "novel_objects.csv", "the train stage's counts per novel object (001 Table I)")
 CURVE = Artifact("query", "curve.csv", "the query stage's learning curve, one row per query")
 QUERY_SUMMARY = Artifact("query", "summary.json", "the query stage's summary")
 QUERY_TRIALS = Artifact("query", "trials.mcap", "the trials a live episode executed")
-ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, TRAIN_SUMMARY, METRICS, NOVEL_OBJECTS, CURVE, QUERY_SUMMARY,
+ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, CAMERAS, TRAIN_SUMMARY, METRICS, NOVEL_OBJECTS, CURVE, QUERY_SUMMARY,
        QUERY_TRIALS)
 
 
@@ -210,6 +212,27 @@ def read_samples(label_dir: Path, split: str) -> Samples:
     if samples.y.dtype.kind not in "iu" or not np.isin(samples.y, (0, 1)).all():
         raise ArtifactError(f"{path}: array y holds other than labels γ ∈ {{0, 1}}; expected {SAMPLES[split].what}")
     return samples
+
+
+def write_cameras(label_dir: Path, cameras: Sequence[tuple[float, Camera]]) -> None:
+    """The head camera of some recorded trials, each with the head angle it was recorded at."""
+    write_json(CAMERAS.at(label_dir), [{"head_angle": s, "width": c.width, "height": c.height, "K": c.K.tolist(),
+                                        "robot_T_camera": c.robot_T_camera.tolist()} for s, c in cameras])
+
+
+def read_cameras(label_dir: Path) -> list[tuple[float, Camera]]:
+    """(head angle, camera) pairs of :func:`write_cameras`; none for a run labelled before graspal wrote them."""
+    if not CAMERAS.at(label_dir).is_file():
+        return []
+    data = _json(CAMERAS, label_dir)
+    try:
+        cameras = [(float(r["head_angle"]), Camera(int(r["width"]), int(r["height"]), np.array(r["K"], dtype=float),
+                                                   np.array(r["robot_T_camera"], dtype=float))) for r in data]
+    except (TypeError, KeyError, ValueError):
+        cameras = None
+    if cameras is None or any(c.K.shape != (3, 3) or c.robot_T_camera.shape != (4, 4) for _, c in cameras):
+        raise ArtifactError(f"{CAMERAS.at(label_dir)}: expected {CAMERAS.what} (K 3×3, robot_T_camera 4×4)")
+    return cameras
 
 
 def write_balance(label_dir: Path, balance: Mapping[str, Any]) -> None:

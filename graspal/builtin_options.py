@@ -16,11 +16,15 @@ from graspal.control.programs import Grasp
 from graspal.control.reach import Reach
 from graspal.motivators.config import (ALBLConfig, ImplementedConfig, InputNoiseConfig, LookaheadConfig,
                                        MCDropoutConfig, default_arms)
-from graspal.networks.config import ConvNetConfig
+from graspal.networks.config import ConvNetConfig, ProbeConfig
 from graspal.options import PluginOption
 
 MOTIVATORS = "graspal.motivators"
 CONV_NET = "graspal.networks.conv.ConvNet"
+
+# graspal's conv options carry the goal probes (graspal.networks.probes, docs/results/main_job); the papers'
+# presets turn them off, and ConvNet.Config alone is the papers' network.
+WITH_PROBES = {"probes": ProbeConfig(enabled=True)}
 
 OPTIONS = [
     PluginOption("backend", "dataset", "graspal.backends.dataset.DatasetBackend", DatasetConfig,
@@ -37,13 +41,14 @@ OPTIONS = [
                  "GRASP = REACH then COMPRESS (Wong et al. 2016 §II-B); the label is COMPRESS's terminal state "
                  "(Takahashi et al. 2018 eq. 1)"),
     PluginOption("network", "conv1", CONV_NET, ConvNetConfig,
-                 "Wong et al. 2016 Fig. 9: one conv layer (16 filters 8×8 stride 4), 256 ReLU, softmax over γ",
-                 {"conv_layers": 1}),
+                 "Wong et al. 2016 Fig. 9: one conv layer (16 filters 8×8 stride 4), 256 ReLU, softmax over γ; "
+                 "goal probes on (network.probes)", {"conv_layers": 1, **WITH_PROBES}),
     PluginOption("network", "conv3", CONV_NET, ConvNetConfig,
-                 "Wong et al. 2016 §II-D: 16 8×8/4, 32 4×4/2, 32 4×4/2, 256 ReLU, softmax over γ", {"conv_layers": 3}),
+                 "Wong et al. 2016 §II-D: 16 8×8/4, 32 4×4/2, 32 4×4/2, 256 ReLU, softmax over γ; goal probes on "
+                 "(network.probes)", {"conv_layers": 3, **WITH_PROBES}),
     PluginOption("network", "conv5", CONV_NET, ConvNetConfig,
-                 "Wong et al. 2016 Fig. 9: conv3 plus 32 2×2 stride 1 twice, 256 ReLU, softmax over γ",
-                 {"conv_layers": 5}),
+                 "Wong et al. 2016 Fig. 9: conv3 plus 32 2×2 stride 1 twice, 256 ReLU, softmax over γ; goal probes "
+                 "on (network.probes)", {"conv_layers": 5, **WITH_PROBES}),
     PluginOption("motivator", "random", f"{MOTIVATORS}.random.Random", ImplementedConfig,
                  "Random (R), Takahashi et al. 2018 eq. (8): x* uniform over all of U"),
     PluginOption("motivator", "me", f"{MOTIVATORS}.entropy.MaxEntropy", ImplementedConfig,

@@ -1,4 +1,5 @@
-"""The `graspal` command: a Hydra app running the pipeline, `graspal report DIR…` and `graspal learnability RUN`.
+"""The `graspal` command: a Hydra app running the pipeline, `graspal report DIR…`, `graspal learnability RUN` and
+`graspal evaluate TRAINED NOVEL`.
 
 Exit status: 0 done; 2 bad input (one line naming the key or file, before any work); 130 interrupted
 by SIGINT, 143 by SIGTERM (finished work is kept: rerunning the same command resumes it).
@@ -132,6 +133,10 @@ def main() -> None:
             from graspal.diagnostics.cli import main as learnability_main
 
             sys.exit(_subcommand(learnability_main, sys.argv[2:]))
+        if len(sys.argv) > 1 and sys.argv[1] == "evaluate":
+            from graspal.training.cli import main as evaluate_main
+
+            sys.exit(_subcommand(evaluate_main, sys.argv[2:]))
         try:
             check_output_dirs(sys.argv[1:])
         except InputError as err:

@@ -39,6 +39,10 @@ def hand_frame(hand: str) -> str:
     return f"{hand}_hand"
 
 
+# The camera link's axes (x forward, y left, z up) → its optical frame's (OpenCV: x right, y down, z forward):
+# the columns are the optical axes in link coordinates.
+LINK_R_OPTICAL = ((0.0, 0.0, 1.0), (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0))
+
 FRAME_LINK = {HEAD_FRAME: "head", **{hand_frame(h): HAND_LINK[h] for h in HANDS}}  # frame → URDF link
 
 

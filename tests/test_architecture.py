@@ -40,7 +40,7 @@ FLOORS: dict[str, tuple[str, ...]] = {
     "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.builtin_options", "graspal.help",
             "graspal.rundir", "graspal.orchestrator", "graspal.stage", "graspal.loggers", "graspal.trainer_groups",
             "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
-            "graspal.diagnostics.cli", "graspal.api", "graspal"),
+            "graspal.diagnostics.cli", "graspal.training.cli", "graspal.api", "graspal"),
 }
 ORDER = list(FLOORS)
 CONFIG_FLOOR = "run"

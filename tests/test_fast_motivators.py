@@ -24,6 +24,7 @@ from graspal.motivators.common import predict
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
+from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
 from graspal.pool import Candidates
 from graspal.training.step import optimizer, train_step
@@ -95,15 +96,16 @@ class ScaledHead(TinyNetwork):
         return self.scale * super().head(features, g, s, generator)
 
 
-def conv(layers: int, height: int, width: int, seed: int, hidden: int = 256) -> ConvNet:
+def conv(layers: int, height: int, width: int, seed: int, hidden: int = 256, probes: bool = False) -> ConvNet:
     return ConvNet(ConvNet.Config(conv_layers=layers, input_height=height, input_width=width, hidden=hidden,
-                                  dropout=0.5), seed=seed)
+                                  dropout=0.5, probes=ProbeConfig(enabled=probes)), seed=seed)
 
 
 NETWORKS = {
     "tiny": lambda: TinyNetwork(dropout=0.3, seed=11),
     "conv1": lambda: conv(1, 24, 32, seed=1, hidden=48),
     "conv3": lambda: conv(3, 48, 64, seed=2),
+    "conv3+probes": lambda: conv(3, 48, 64, seed=3, probes=True),  # the probes move with MEIN's noisy goals
 }
 
 
@@ -268,10 +270,10 @@ class ScaledConv(ConvNet):
         return 2.0 * super().head(features, g, s, generator)
 
 
-@pytest.mark.parametrize("layers", [1, 3])
-def test_a_conv_nets_split_is_its_head(layers: int) -> None:
-    network = conv(layers, 48, 64, seed=20).train()
-    f, g, s = torch.rand(5, network.features), torch.rand(5, 7), torch.rand(5, 1)
+@pytest.mark.parametrize(("layers", "probes"), [(1, False), (3, False), (3, True)])
+def test_a_conv_nets_split_is_its_head(layers: int, probes: bool) -> None:
+    network = conv(layers, 48, 64, seed=20, probes=probes).train()
+    f, g, s = network.trunk(torch.rand(5, 48, 64) + 0.5), torch.rand(5, 7), torch.rand(5, 1)
     lifted = network.join(network.lift(f), g, s)
     for seed in (0, 1):  # the same masks from the same generator, in training mode
         split = network.readout(lifted, torch.Generator().manual_seed(seed))

@@ -4,6 +4,8 @@ bad file gives the uninterrupted result."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import logging
 import os
@@ -223,6 +225,15 @@ def test_a_cut_shard_says_how_many_trials_it_kept_and_dropped(tmp_path: Path, co
     assert 0 < len(kept) < 40 and [t.trial_id for t in kept] == list(range(len(kept)))  # no trial mixed in
 
 
+def accuracy_of_two(curve: str) -> str:
+    """The curve with the first query's accuracy set to 2 (an accuracy outside [0, 1])."""
+    rows = list(csv.reader(io.StringIO(curve)))
+    rows[1][rows[0].index("accuracy")] = "2.0"
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(rows)
+    return out.getvalue()
+
+
 def test_a_damaged_curve_is_a_failed_run_in_the_report(tmp_path: Path, queried: Path) -> None:
     cases = {"random bytes": np.random.default_rng(4).bytes(3000), "header only": b"query,labelled\n",
              "accuracy 2": None, "NUL bytes": b"\x00" * 100}
@@ -231,7 +242,7 @@ def test_a_damaged_curve_is_a_failed_run_in_the_report(tmp_path: Path, queried: 
         run = tmp_path / f"job{i}"
         shutil.copytree(queried, run, ignore=shutil.ignore_patterns("state.pt", ".graspal.lock"))
         curve = run / "query" / "curve.csv"
-        curve.write_bytes(data if data is not None else curve.read_text().replace(",0.", ",2.", 1).encode())
+        curve.write_bytes(data if data is not None else accuracy_of_two(curve.read_text()).encode())
         runs.append(run)
     sweep = load_sweep(runs)
     assert [p.status for p in sweep.problems] == ["failed"] * len(cases) and not sweep.query

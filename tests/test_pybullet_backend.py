@@ -10,7 +10,7 @@ import pytest
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.config import RobotConfig
-from graspal.backends.pybullet.objects import CATALOG, CAUSES, NOVEL, TRAINING, ObjectSpec
+from graspal.backends.pybullet.objects import CATALOG, CAUSES, DISTRACTORS, NOVEL, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
@@ -142,7 +142,9 @@ def test_a_scene_thrown_out_of_bounds_ends_undefined_not_in_a_crash(grasp) -> No
     assert t.outcome is U and "thrown out of the workspace" in t.reason
 
 
-def test_000s_goal_distribution_over_training_scenes_is_about_half_positive(grasp) -> None:
+def test_000s_goal_distribution_over_training_scenes_gives_both_outcomes_often(grasp) -> None:
+    """Over the training targets (the distractors among them, each failing for its cause) about 40% of the
+    trials converge (the main job's 225: 41% of their samples); 60 trials lie within three standard errors."""
     b = PybulletBackend(PybulletBackend.Config())
     b.start(0)
     rng = np.random.default_rng(0)
@@ -155,8 +157,9 @@ def test_000s_goal_distribution_over_training_scenes_is_about_half_positive(gras
         targets.add(t.objects[0].name)
     b.stop()
     assert outcomes[U] == 0
-    assert 0.3 <= outcomes[C] / 60 <= 0.7, outcomes
+    assert 0.2 <= outcomes[C] / 60 <= 0.6, outcomes
     assert len(targets) >= 10  # the scenes vary their target over the training set
+    assert targets & {s.name for s in DISTRACTORS}  # the distractors are targets too
 
 
 def test_config_rejects_overlapping_object_sets() -> None:

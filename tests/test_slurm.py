@@ -21,8 +21,10 @@ from graspal.report import expand_multirun
 
 MISSING = slurm_missing()
 # Two jobs whose curves move (the network learns a little): equal reports then say something.
+# 000's network without goal probes: with them it is right on every one of the 40 test frames from query 0,
+# and curves that never move could not tell the cluster's runs from others.
 SWEEP = ["stages=[query]", "query.subset_size=6", "query.evaluation_size=4", "query.batch_size=16", "query.budget=14",
-         "query.initial_steps=20", "query.steps=2", "motivator=random,me", "seed=3"]
+         "query.initial_steps=20", "query.steps=2", "motivator=random,me", "seed=3", "network.probes.enabled=false"]
 TIMED = re.compile(r"_s$|Q_\d")  # what the clock measured: seconds, and the Q_t settings (Q_1, Q_30, …)
 SACCT = "Bypassing sacct error"  # submitit's warning where accounting is off (no slurmdbd): expected here
 

@@ -30,6 +30,41 @@ def trunk_shapes(conv_layers: int, height: int, width: int) -> list[tuple[int, i
 
 
 @dataclass
+class ProbeConfig:
+    """Goal probes (graspal.networks.probes): the head camera and the span of the paddles they are taken over.
+
+    The defaults are the uBot-6-like robot's (assets/ubot.urdf: the head_tilt joint and the camera_mount,
+    the paddles' length and height) and the pybullet backend's camera; another robot sets its own.
+    """
+
+    enabled: bool = option(False, "give the head the depth seen at points on the paddles' goal pose (graspal's, "
+                                  "not the papers'; network=conv1|conv3|conv5 turn it on, their presets off)")
+    pivot: list[float] = option([0.0, 0.0, 0.80], "the head's tilt axis in the robot frame, m (tilt about y)")
+    mount: list[float] = option([0.07, 0.0, 0.04], "the camera in the head's frame (x forward, z up), m")
+    vfov_deg: float = option(45.0, "the camera's vertical field of view, deg (square pixels, centred principal point)")
+    span: list[float] = option([0.10, 0.12], "the probed span (x forward, z up) about the goal: a paddle's length "
+                                             "and height, m")
+    grid: list[int] = option([3, 5], "probes along x and along z across the span")
+    scale: float = option(0.1, "m of depth per unit of a probe's value (clipped to ±3 units)")
+
+    def __post_init__(self) -> None:
+        require(isinstance(self.enabled, bool), "enabled", self.enabled, "true or false")
+        for key in ("pivot", "mount"):
+            require(len(getattr(self, key)) == 3, key, getattr(self, key), "a point [x, y, z] in metres")
+        require(0.0 < self.vfov_deg < 180.0, "vfov_deg", self.vfov_deg, "an angle in (0, 180) degrees")
+        require(len(self.span) == 2 and all(v >= 0 for v in self.span), "span", self.span,
+                "[length along x, height along z] in metres, both ≥ 0")
+        require(len(self.grid) == 2 and all(isinstance(n, int) and n >= 1 for n in self.grid), "grid", self.grid,
+                "[probes along x, probes along z], each a positive integer")
+        require(self.scale > 0, "scale", self.scale, "a positive depth in metres")
+
+    @property
+    def count(self) -> int:
+        """Probes per goal: the head's extra inputs when enabled."""
+        return self.grid[0] * self.grid[1] if self.enabled else 0
+
+
+@dataclass
 class ConvNetConfig:
     """ConvNet's layers, its input's size and its scaling of depth, goals and head angle."""
 
@@ -50,6 +85,7 @@ class ConvNetConfig:
     goal_scale: list[float] = option([0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 10.0], "g's units per unit of the scaled g'")
     head_offset: float = option(0.0, "s' = (s − head_offset) / head_scale, s the head angle in rad")
     head_scale: float = option(1.0, "rad per unit of s'")
+    probes: ProbeConfig = option(ProbeConfig, "goal probes beside the trunk's features (graspal.networks.probes)")
 
     def __post_init__(self) -> None:
         require(1 <= self.conv_layers <= len(CONV_STACK), "conv_layers", self.conv_layers,

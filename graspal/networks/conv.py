@@ -17,6 +17,11 @@ features are concatenated with the scaled goals g (7) and head angle s (1), then
 (001 §II-D), an optional dropout layer (for MC dropout, 000 eq. 3), and a linear layer to two logits,
 whose softmax is P(γ | x) over Φ = {φ_GRASP}. Joining g and s before the 256 layer lets them interact
 with every image feature while the trunk stays a function of z alone (motivators reuse it, DESIGN §9).
+
+With ``probes.enabled`` (graspal's, not the papers'; graspal.networks.probes) the trunk also passes on
+the depth image at half resolution, and the 256 layer sees, beside the features, g' and s', the goal
+probes: the depth seen at points on the paddles' goal pose against their own depth. They have no
+weights, so the head is still one hidden layer on its input (the fast motivators' closed forms hold).
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from torch.nn.utils import skip_init
 
 from graspal.networks.config import CONV_STACK, ConvNetConfig, trunk_shapes
 from graspal.networks.layers import dropout, normalise_depth
+from graspal.networks.probes import GoalProbes, depth_map, depth_map_size
 from graspal.trial import GOAL_SIZE
 
 class ConvNet(nn.Module):
@@ -52,7 +58,8 @@ class ConvNet(nn.Module):
             channels = filters
         self.convs = nn.Sequential(*layers)
         self.features = int(np.prod(trunk_shapes(config.conv_layers, *self.input_size)[-1]))
-        self.hidden = skip_init(nn.Linear, self.features + GOAL_SIZE + 1, config.hidden)
+        self.probes = GoalProbes(config.probes, self.input_size) if config.probes.enabled else None
+        self.hidden = skip_init(nn.Linear, self.features + config.probes.count + GOAL_SIZE + 1, config.hidden)
         self.output = skip_init(nn.Linear, config.hidden, 2)
         self.register_buffer("goal_offset", torch.tensor(config.goal_offset), persistent=False)
         self.register_buffer("goal_scale", torch.tensor(config.goal_scale), persistent=False)
@@ -69,26 +76,39 @@ class ConvNet(nn.Module):
                 nn.init.zeros_(module.bias)
 
     def trunk(self, z: torch.Tensor) -> torch.Tensor:
-        """Depth (B, H, W) in metres, NaN missing → features (B, F)."""
+        """Depth (B, H, W) in metres, NaN missing → features (B, F), then with probes the depth map the probes
+        sample (metres, clipped and filled as the convolutions see it; graspal.networks.probes.depth_map)."""
         if z.dim() != 3 or tuple(z.shape[1:]) != self.input_size:
             raise ValueError(f"depth z: expected shape (B, {self.input_size[0]}, {self.input_size[1]}), "
                              f"got {tuple(z.shape)}")
         c = self.config
-        x = normalise_depth(z, c.depth_fill, c.depth_min, c.depth_max).unsqueeze(1)
-        return self.convs(x).flatten(1)
+        x = normalise_depth(z, c.depth_fill, c.depth_min, c.depth_max)
+        features = self.convs(x.unsqueeze(1)).flatten(1)
+        if self.probes is None:
+            return features
+        return torch.cat([features, c.depth_min + (c.depth_max - c.depth_min) * depth_map(x, *self.input_size)], 1)
 
     def scaled(self, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
         """[g', s'] (B, 8): goals and head angle scaled as Config says, the head's inputs beside the features."""
         return torch.cat([(g - self.goal_offset) / self.goal_scale,
                           (s - self.config.head_offset) / self.config.head_scale], dim=1)
 
+    def beside(self, depth: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+        """The hidden layer's inputs after the features (B, probes + 8): the probes on ``depth``, g', s'."""
+        scaled = self.scaled(g, s)
+        return scaled if self.probes is None else torch.cat([self.probes(depth, g, s), scaled], dim=1)
+
     def lift(self, features: torch.Tensor) -> torch.Tensor:
-        """Features (B, F) → their share W_f·f + b of the hidden layer's pre-activation (B, hidden)."""
-        return F.linear(features, self.hidden.weight[:, :self.features], self.hidden.bias)
+        """Trunk output (B, F [+ depth map]) → W_f·f + b, the features' share of the hidden layer's
+        pre-activation (B, hidden), with the depth map after it where the probes need it."""
+        u = F.linear(features[:, :self.features], self.hidden.weight[:, :self.features], self.hidden.bias)
+        return u if self.probes is None else torch.cat([u, features[:, self.features:]], dim=1)
 
     def join(self, u: torch.Tensor, g: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
-        """lift(f) (B, hidden), goals (B, 7), head angle (B, 1) → the hidden layer's ReLU output (B, hidden)."""
-        return torch.relu(u + F.linear(self.scaled(g, s), self.hidden.weight[:, self.features:]))
+        """lift(f), goals (B, 7), head angle (B, 1) → the hidden layer's ReLU output (B, hidden)."""
+        hidden = self.config.hidden
+        return torch.relu(u[:, :hidden] + F.linear(self.beside(u[:, hidden:], g, s),
+                                                    self.hidden.weight[:, self.features:]))
 
     def readout(self, h: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
         """The hidden layer's output (B, hidden) → logits (B, 2): dropout (training mode only), output layer."""
@@ -104,7 +124,8 @@ class ConvNet(nn.Module):
         network's own seeded generator when none is given. The same function as
         readout(join(lift(features), g, s)) up to rounding, computed as one hidden layer (HeadSplit).
         """
-        return self.readout(torch.relu(self.hidden(torch.cat([features, self.scaled(g, s)], dim=1))), generator)
+        joined = torch.cat([features[:, :self.features], self.beside(features[:, self.features:], g, s)], dim=1)
+        return self.readout(torch.relu(self.hidden(joined)), generator)
 
     def forward(self, z: torch.Tensor, g: torch.Tensor, s: torch.Tensor,
                 generator: torch.Generator | None = None) -> torch.Tensor:
@@ -114,9 +135,12 @@ class ConvNet(nn.Module):
     def layer_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
         """(name, per-sample output shape) of every layer, from the arithmetic alone."""
         convs = trunk_shapes(self.config.conv_layers, *self.input_size)
+        probes = [] if self.probes is None else [("depth_map", depth_map_size(*self.input_size)),
+                                                   ("probes", (self.probes.count,))]
         return [(f"conv{i + 1}", shape) for i, shape in enumerate(convs)] + [
             ("features", (self.features,)),
-            ("joined", (self.features + GOAL_SIZE + 1,)),
+            *probes,
+            ("joined", (self.hidden.in_features,)),
             ("hidden", (self.config.hidden,)),
             ("output", (2,)),
         ]
@@ -134,7 +158,7 @@ class ConvNet(nn.Module):
         """Everything a checkpoint's weights depend on: architecture, input size and input scaling."""
         c = asdict(self.config)
         return {
-            "architecture": f"conv{self.config.conv_layers}",
+            "architecture": f"conv{self.config.conv_layers}" + ("+probes" if self.probes is not None else ""),
             "input_size": list(self.input_size),
             "hidden": c.pop("hidden"),
             "dropout": c.pop("dropout"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import chain
+from collections.abc import Iterable, Iterator
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ from graspal.options import option
 from graspal.recording import read_trials
 from graspal.errors import require
 from graspal.stage import Stage, StageContext
+from graspal.trial import Camera, Trial
 
 
 @dataclass
@@ -29,6 +31,17 @@ class LabelConfig:
     def __post_init__(self) -> None:
         require(self.train_frames > 0, "train_frames", self.train_frames, "a positive number of frames")
         require(self.test_frames > 0, "test_frames", self.test_frames, "a positive number of frames")
+
+
+CAMERAS_NOTED = 8  # trials whose head camera the label stage records (cameras.json)
+
+
+def noting_cameras(trials: Iterable[Trial], cameras: list[tuple[float, Camera]]) -> Iterator[Trial]:
+    """``trials`` as they come, the first CAMERAS_NOTED trials' (head angle, camera) appended to ``cameras``."""
+    for trial in trials:
+        if len(cameras) < CAMERAS_NOTED and trial.frames:
+            cameras.append((trial.frames[0].head_angle, trial.camera))
+        yield trial
 
 
 class Label(Stage):
@@ -44,9 +57,10 @@ class Label(Stage):
         settings: LabelConfig = ctx.settings
         controller = ctx.plugin("controller")
         eps1, eps2, settle_s = controller.eps1, controller.eps2, controller.settle_s
+        cameras: list[tuple[float, Camera]] = []  # the head camera of the first trials, for the probes' check
         trials = chain.from_iterable(read_trials(f) for f in artifacts.read_sources(ctx.inputs["collect"]))
         dataset = build_dataset(
-            trials,
+            noting_cameras(trials, cameras),
             {"train": settings.train_frames, "test": settings.test_frames},
             np.random.default_rng([int(ctx.cfg.seed), 1]),
             outcome=lambda trial: relabel(trial, eps1, eps2, settle_s),
@@ -59,6 +73,7 @@ class Label(Stage):
         if notes is not None:  # the designer's expectation per target, for the train stage's novel-object table
             artifacts.write_objects(ctx.out, notes)
         artifacts.write_balance(ctx.out, dataset.balance())
+        artifacts.write_cameras(ctx.out, cameras)
         train, test = dataset.samples["train"], dataset.samples["test"]
         return {
             "train_samples": len(train),

@@ -52,11 +52,13 @@ class Query(Stage):
         from graspal.query.loop import run_episode
         from graspal.query.sources import LiveSource
         from graspal.report.figures import episode_curve
+        from graspal.training.inputs import probe_check
 
         settings: QueryConfig = ctx.settings
         train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", "test"))
         seed = int(ctx.cfg.seed)
         network = ctx.plugin("network", seed=seed).to(ctx.fabric.device)
+        probe_check(network, ctx.inputs["label"])
         motivator = ctx.plugin("motivator")
         live = is_live(ctx.cfg, settings)
         queries = settings.budget - settings.initial_size

@@ -48,7 +48,7 @@ class Train(Stage):
         from graspal.training.data import first_trials, split_by_trial, subsample_frames
         from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
         from graspal.training.fit import fit
-        from graspal.training.inputs import input_check
+        from graspal.training.inputs import input_check, probe_check
         from graspal.training.predict import predict_trials, probabilities
 
         settings: TrainConfig = ctx.settings
@@ -57,6 +57,7 @@ class Train(Stage):
         test = artifacts.read_samples(ctx.inputs["label"], "test")
         train, val = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
+        probe_check(network, ctx.inputs["label"])
         inputs, warnings = input_check(network, train)
         result = fit(network, train, val, settings, ctx.out, seed, trainer=trainer_factory(ctx.cfg.trainer),
                      loggers=ctx.fabric.loggers, callbacks=build_callbacks(ctx.cfg.get("callbacks")))
@@ -78,7 +79,7 @@ class Train(Stage):
         warnings = [w for key, s in scored.items() if (w := learned_nothing(names[key], s))] + warnings
         heldout, sample, trial = scored.values()
         summary = {
-            "network": ctx.option("network"),
+            "network": ctx.option("network") + ("+probes" if getattr(network, "probes", None) is not None else ""),
             "network_target": ctx.cfg.network._target_,
             **result.summary(),
             **{key: dataclasses.asdict(s) for key, s in scored.items()},

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import pickle
+import typing
 import warnings
 import zipfile
 from pathlib import Path
@@ -104,15 +105,22 @@ def load_weights(network: nn.Module, path: Path) -> nn.Module:
     return network
 
 
+def recorded_config(schema: type, data: dict) -> Any:
+    """``schema`` rebuilt from ``dataclasses.asdict`` of one: nested dataclass fields from their dicts."""
+    hints = typing.get_type_hints(schema)
+    return schema(**{key: recorded_config(hints[key], value) if dataclasses.is_dataclass(hints.get(key))
+                     and isinstance(value, dict) else value for key, value in data.items()})
+
+
 def network_from_checkpoint(path: Path) -> nn.Module:
-    """Rebuild the network a checkpoint records (class and config, its ``Config`` of plain fields) and load
-    its weights."""
+    """Rebuild the network a checkpoint records (class and config, its ``Config`` of plain fields and nested
+    dataclasses) and load its weights."""
     checkpoint = load_checkpoint(path)
     record = checkpoint["graspal"]["network"]
     if record["config"] is None:
         raise CheckpointError(f"{path}: network {record['target']} recorded no config; build it and use load_weights")
     module, _, name = record["target"].rpartition(".")
     cls = getattr(importlib.import_module(module), name)
-    network = cls(cls.Config(**record["config"]))
+    network = cls(recorded_config(cls.Config, record["config"]))
     network.load_state_dict(_weights(checkpoint))
     return network

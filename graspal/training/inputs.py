@@ -1,4 +1,5 @@
-"""Checks that the inputs reach the network's layers at a usable scale (001 §II-D scales depth to [0, 1]).
+"""Checks that the inputs reach the network's layers at a usable scale (001 §II-D scales depth to [0, 1]),
+and that a network's goal probes model the camera that recorded the trials.
 
 ConvNet clips depth to [depth_min, depth_max] and scales it to [0, 1], and scales goals and head angle
 by per-element offsets and scales (its Config). When those settings do not fit the recorded data, the
@@ -7,10 +8,15 @@ network sees a sliver of its input range, or inputs tens of units large; this sa
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import torch
 from torch import nn
 
+from graspal import artifacts
+from graspal.errors import InputError
+from graspal.networks.probes import camera_mismatch
 from graspal.samples import Samples
 
 ROWS = 256  # samples the check looks at, evenly spread over the set
@@ -60,3 +66,20 @@ def input_check(network: nn.Module, samples: Samples) -> tuple[dict, list[str]]:
             warnings.append(f"inputs: {name} reaches the network with mean {m:.2f}, std {s:.2f} after scaling "
                             f"(expected within ±{LARGE:g}): set {key}")
     return stats, warnings
+
+
+def probe_check(network: nn.Module, label_dir: Path) -> None:
+    """Refuse goal probes (graspal.networks.probes) whose head camera is not the one the trials recorded.
+
+    Their model of the camera comes from the network's options, not from the data; where it is another
+    robot's, every probe samples the wrong place. A run labelled before graspal recorded cameras is not checked.
+    """
+    probes = getattr(network, "probes", None)
+    if probes is None:
+        return
+    for head_angle, camera in artifacts.read_cameras(label_dir):
+        why = camera_mismatch(probes, head_angle, camera)
+        if why is not None:
+            raise InputError(f"network.probes: the head camera recorded in {artifacts.CAMERAS.at(label_dir)} is "
+                             f"not the probes' model: {why}; set network.probes.pivot, mount and vfov_deg to the "
+                             "robot's, or network.probes.enabled=false")

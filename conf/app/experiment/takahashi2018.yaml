@@ -6,6 +6,9 @@
 #   2. the episodes: graspal -m +experiment=takahashi2018 from_run=<the run of step 1>
 #   3. the report:   graspal report outputs/multirun/<date>/<time>
 stages: [query]
+backend:                  # the training targets as docs/results/takahashi2018 was made (the distractors are not among them)
+  scenes:
+    train_objects: [box, crate, jenga_tower, lego_brick, duck, teddy, mug, shape_sorter, blob_a, blob_b, ball, tray]
 collect:
   trials: 512
   test_fraction: 0.248    # 127 of 512 trials on novel objects
@@ -14,6 +17,7 @@ label:
   test_frames: 10
 network:
   dropout: 0.5            # one network for every motivator; MEDO needs its dropout layer
+  probes: {enabled: false} # 000's network: goals and head angle join the depth features, nothing more
 train:                    # step 1 also measures the asymptote: the whole training set labelled (000 §V)
   optimizer: {name: adam}
 trainer:

@@ -20,8 +20,11 @@ backend:                   # 001 §II-B, §III: one fixed GRASP goal (a reflexiv
     y_left: [0.30, 0.30]
     z_left: [0.15, 0.15]
   scenes:                  # objects anywhere in front of the robot, so a graspable one is straddled about half the time
+    train_objects: [box, crate, jenga_tower, lego_brick, duck, teddy, mug, shape_sorter, blob_a, blob_b, ball, tray]  # as docs/results/wong2016 was made
     target_x: [0.15, 0.65]
     target_y: [-0.10, 0.10]
+network:
+  probes: {enabled: false} # 001's network: the depth image alone (one fixed goal leaves nothing to probe for)
 controller:                # COMPRESS settles before it is judged: at ε1 = 0.15 /s it stopped at a force peak, and
   compress:                # grasps holding the target at 11–14 N were labelled QUIESCENT (docs/results/wong2016)
     eps1: 0.05

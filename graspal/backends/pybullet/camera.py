@@ -16,11 +16,11 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
+from graspal import robot_model
 from graspal.backends.pybullet.config import CameraConfig
 from graspal.trial import Camera
 
-# OpenCV optical axes (x right, y down, z forward) in the camera link's axes (x forward, y left, z up)
-LINK_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+LINK_R_OPTICAL = np.array(robot_model.LINK_R_OPTICAL)  # the optical (OpenCV) axes in the camera link's
 
 
 class DepthCamera:

@@ -68,7 +68,8 @@ class RobotConfig:
 class SceneConfig:
     """Which objects a scene holds and where they are placed (SceneSampler)."""
 
-    train_objects: list[str] = option([s.name for s in TRAINING], 'targets, split "train"')
+    train_objects: list[str] = option([s.name for s in TRAINING + DISTRACTORS],
+                                      'targets, split "train" (the distractors too: each fails for its cause)')
     test_objects: list[str] = option([s.name for s in NOVEL], 'novel targets, split "test"')
     distractors: list[str] = option([s.name for s in DISTRACTORS], "distractor objects")
     train_distractors: list[int] = option([0, 3], "[min, max] distractors per train scene")

@@ -9,7 +9,9 @@ reports and tests; the label always comes from physics.
 
 Three disjoint sets: TRAINING (12 targets, mostly graspable), NOVEL (10 test targets, half of
 them not graspable for a cause a depth image shows, 001 §III) and DISTRACTORS (blocks, bats and
-toys put out of reach, on top of others, or where they occlude, 001 §II-C). No object's outcome
+toys put out of reach, on top of others, or where they occlude, 001 §II-C). The distractors are
+training targets too (SceneConfig.train_objects): each fails for a stated cause, so the training
+trials meet every cause of failure the novel objects have, on the target itself. No object's outcome
 hinges on mass or friction alone, which no depth image shows.
 """
 
