@@ -1,6 +1,6 @@
 """Train-stage throughput against the raw training step: how much of ``fit``'s time is training.
 
-For conv1 and conv3: the raw train-step samples/s of ``bench_networks.py`` (the query stage's Adam
+For conv1, conv3 and the main job's conv3+probes (bench_networks.NETWORKS): the raw train-step samples/s of ``bench_networks.py`` (the query stage's Adam
 steps on one 128-sample batch, best of 10 windows), and the samples/s of the train stage's ``fit``
 (epochs × training samples / wall time of the call: Lightning, validation on the held-out samples
 every epoch, checkpoints, metrics, logs, the plot) on synthetic Samples of 120×160 depth held in
@@ -22,7 +22,7 @@ import time
 import lightning as L
 import numpy as np
 import torch
-from bench_networks import batch, train_rate
+from bench_networks import NETWORKS, batch, train_rate
 
 from graspal.networks.conv import ConvNet
 from graspal.samples import Samples
@@ -40,9 +40,8 @@ def samples(net: ConvNet, trials: int, frames: int, first_trial: int) -> Samples
                    target=np.full(trials * frames, "box"), t=np.tile(0.1 * np.arange(frames, dtype=np.float32), trials))
 
 
-def measure(layers: int, epochs: int, trials: int, frames: int, repeats: int, seconds: float) -> dict:
-    """Raw train-step samples/s and fit's samples/s for conv``layers``, each the best of its measurements."""
-    config = ConvNet.Config(conv_layers=layers)
+def measure(config: ConvNet.Config, epochs: int, trials: int, frames: int, repeats: int, seconds: float) -> dict:
+    """Raw train-step samples/s and fit's samples/s for the network of ``config``, each the best of its measurements."""
     train = samples(ConvNet(config), trials, frames, 0)
     val = samples(ConvNet(config), max(1, trials // 4), frames, trials)
     settings = TrainConfig(batch_size=BATCH, optimizer=OptimizerConfig(name="adam", lr=1e-4))
@@ -65,18 +64,19 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="fits per network; the fastest counts")
     parser.add_argument("--seconds", type=float, default=2.0, help="time per raw measurement (10 windows)")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads(), help="torch intra-op threads")
-    parser.add_argument("--only", nargs="+", type=int, default=[1, 3], help="conv layers of the networks")
+    parser.add_argument("--only", nargs="+", choices=list(NETWORKS), default=["conv1", "conv3", "conv3+probes"],
+                        help="the networks")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    rows = [(layers, measure(layers, args.epochs, args.trials, args.frames, args.repeats, args.seconds))
-            for layers in args.only]
+    rows = [(name, measure(NETWORKS[name], args.epochs, args.trials, args.frames, args.repeats, args.seconds))
+            for name in args.only]
     print(f"torch {torch.__version__}, {args.threads} threads, load average {os.getloadavg()[0]:.2f}; "
           f"batch {BATCH}, Adam α = 1e-4, input 120×160, {args.epochs} epochs\n")
     header = ("network", "train samples", "held-out samples", "raw step samples/s", "fit samples/s", "fit s", "ratio")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for layers, m in rows:
-        cells = (f"conv{layers}", str(m["train"]), str(m["val"]), f"{m['raw']:.0f}", f"{m['fit']:.0f}",
+    for name, m in rows:
+        cells = (name, str(m["train"]), str(m["val"]), f"{m['raw']:.0f}", f"{m['fit']:.0f}",
                  f"{m['wall']:.2f}", f"{m['fit'] / m['raw']:.2f}")
         print("| " + " | ".join(cells) + " |")
     print(f"\nraw: bench_networks' train rate (best window around the fits); fit: epochs × train samples / "

@@ -36,5 +36,5 @@ def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:
                           "--frames", "4", "--repeats", "1", "--seconds", "0.2", "--threads", "1"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| conv")]
-    assert [row[0] for row in rows] == ["| conv1", "| conv3"]
+    assert [row[0] for row in rows] == ["| conv1", "| conv3", "| conv3+probes"]
     assert all(row[1] == "16" and row[2] == "4" and float(row[6].rstrip(" |")) > 0 for row in rows)
