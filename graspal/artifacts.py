@@ -5,12 +5,15 @@ A run directory (the stage directories of an earlier run are read through ``from
     manifest.json               graspal.rundir: what each stage finished, with its config and inputs
     collect/sources.json        SOURCES: the MCAP shards of the trials, recorded here or adopted
     collect/objects.json        OBJECTS: target object -> "graspable" or why not, where the backend says
-    label/train.npz, test.npz   SAMPLES: the training-object pool and the novel-object test set (000 §IV-C)
+    label/<split>.npz           SAMPLES: per split (graspal.trial.SPLITS): the training-object pool train.npz,
+                                the novel objects' pre-grasp frames val.npz, test.npz (sealed), near.npz
     label/balance.json          BALANCE: γ = 1 and γ = 0 counts per split, of trials and of samples
     label/objects.json          OBJECTS: the label stage's copy of collect's, for the train stage
     train/summary.json          TRAIN_SUMMARY: accuracies beside their base rates, the asymptote (000 §V)
-    train/epochs.csv            METRICS: held-out training-object accuracy per epoch (001 Fig. 9)
-    train/novel_objects.csv     NOVEL_OBJECTS: 001 Table I's counts per target object
+    train/epochs.csv            METRICS: validation-object accuracy per epoch, which chose the epoch (001 Fig. 9)
+    train/novel_objects.csv     NOVEL_OBJECTS: 001 Table I's counts per sealed test object (OBJECT_TABLES["test"])
+    train/val_objects.csv       OBJECT_TABLES: the same for the validation objects, and near_objects.csv for the
+                                near twins
     query/curve.csv             CURVE: test accuracy and measured times after each query (000 §IV-D)
     query/summary.json          QUERY_SUMMARY: the episode's motivator, seed, mode and mean times
     query/trials.mcap           QUERY_TRIALS: the trials a live episode executed
@@ -37,7 +40,7 @@ import numpy as np
 from graspal import atomic
 from graspal.errors import InputError
 from graspal.samples import Samples
-from graspal.trial import GOAL_SIZE, Camera
+from graspal.trial import GOAL_SIZE, NOVEL_SPLITS, SPLIT_NAMES, SPLITS, Camera
 
 
 class ArtifactError(InputError):
@@ -70,18 +73,22 @@ class Artifact:
 
 SOURCES = Artifact("collect", "sources.json", "the collect stage's list of MCAP shards")
 OBJECTS = Artifact("collect", "objects.json", "a JSON object mapping target objects to expected outcomes")
-SAMPLES = {split: Artifact("label", f"{split}.npz", f"the label stage's {split} samples")
-           for split in ("train", "test")}
+SAMPLES = {split: Artifact("label", f"{split}.npz", f"the label stage's samples of the {SPLIT_NAMES[split]}")
+           for split in SPLITS}
 BALANCE = Artifact("label", "balance.json", "the label stage's γ counts per split")
 CAMERAS = Artifact("label", "cameras.json",
                    "a JSON list of the head camera as trials recorded it: head_angle, width, height, K, robot_T_camera")
 TRAIN_SUMMARY = Artifact("train", "summary.json", "the train stage's summary")
 METRICS = Artifact("train", "epochs.csv", "the train stage's metrics, one row per epoch")
-NOVEL_OBJECTS = Artifact("train", "novel_objects.csv", "the train stage's counts per novel object (001 Table I)")
+OBJECT_TABLES = {split: Artifact("train", "novel_objects.csv" if split == "test" else f"{split}_objects.csv",
+                                 f"the train stage's counts per target of the {SPLIT_NAMES[split]} (001 Table I)")
+                 for split in NOVEL_SPLITS}
+NOVEL_OBJECTS = OBJECT_TABLES["test"]  # the table a report states: the sealed test objects
 CURVE = Artifact("query", "curve.csv", "the query stage's learning curve, one row per query")
 QUERY_SUMMARY = Artifact("query", "summary.json", "the query stage's summary")
 QUERY_TRIALS = Artifact("query", "trials.mcap", "the trials a live episode executed")
-ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, CAMERAS, TRAIN_SUMMARY, METRICS, NOVEL_OBJECTS, CURVE, QUERY_SUMMARY,
+ALL = (SOURCES, OBJECTS, *SAMPLES.values(), BALANCE, CAMERAS, TRAIN_SUMMARY, METRICS, *OBJECT_TABLES.values(), CURVE,
+       QUERY_SUMMARY,
        QUERY_TRIALS)
 
 
@@ -195,7 +202,7 @@ def write_samples(label_dir: Path, split: str, samples: Samples) -> None:
 
 
 def read_samples(label_dir: Path, split: str) -> Samples:
-    """The label stage's ``split`` samples ("train": the pool, "test": the novel objects)."""
+    """The label stage's ``split`` samples ("train": the pool; "val", "test", "near": novel objects)."""
     path = SAMPLES[split].existing(label_dir)
     try:
         samples = Samples.load(path)
@@ -249,7 +256,9 @@ def read_balance(label_dir: Path) -> dict[str, Any]:
 
 # --- train --------------------------------------------------------------------------------------------------
 
-TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")  # its blocks
+# The blocks a report reads: the held-out training trials at the epoch the validation objects chose, and the
+# sealed test objects ("novel objects"), per sample and per trial.
+TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")
 
 
 @dataclass(frozen=True)
@@ -258,7 +267,8 @@ class TrainSummary:
 
     network: str  # the network option ("conv3"), else its class's name
     scores: dict[str, tuple[float, float]]  # block of TRAIN_SCORES -> (accuracy, majority-class accuracy)
-    asymptote: float  # 000 §V: novel-object accuracy per sample with the whole training set labelled
+    asymptote: float  # 000 §V: sealed test-object accuracy per sample with the whole training set labelled
+    validation_asymptote: float | None  # the same on the validation objects (None: a summary from before them)
     warnings: tuple[str, ...]  # e.g. a network that learned nothing
 
 
@@ -277,7 +287,11 @@ def read_train_summary(train_dir: Path) -> TrainSummary:
         raise ArtifactError(f"{path}: no {err}; expected {TRAIN_SUMMARY.what}") from None
     if not isinstance(network, str) or not isinstance(warnings, list):
         raise ArtifactError(f"{path}: network={network!r}, warnings={warnings!r}; expected a name and a list")
+    validation = summary.get("validation_objects_per_sample")
     return TrainSummary(network, scores, _fraction(path, "asymptote", summary.get("asymptote")),
+                        None if validation is None else _fraction(
+                            path, "validation_objects_per_sample.accuracy",
+                            validation.get("accuracy") if isinstance(validation, dict) else validation),
                         tuple(str(w) for w in warnings))
 
 
@@ -289,7 +303,7 @@ def write_metrics(train_dir: Path, history: Sequence[Mapping[str, object]]) -> N
 
 
 def read_metrics(train_dir: Path) -> tuple[np.ndarray, np.ndarray]:
-    """(epoch, val_accuracy): the held-out training-object accuracy per epoch."""
+    """(epoch, val_accuracy): the validation objects' accuracy per epoch (per sample)."""
     path, rows = METRICS.at(train_dir), _rows(METRICS, train_dir, METRICS_COLUMNS)
     epoch = np.array([_count(path, i, "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
     acc = np.array([_number(path, i, "val_accuracy", r["val_accuracy"]) for i, r in enumerate(rows, start=1)])
@@ -321,14 +335,16 @@ NOVEL_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0"
                  "expected")
 
 
-def write_novel_objects(train_dir: Path, rows: Sequence[ObjectRow]) -> None:
-    write_csv(NOVEL_OBJECTS.at(train_dir), NOVEL_COLUMNS, [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
+def write_novel_objects(train_dir: Path, rows: Sequence[ObjectRow], split: str = "test") -> None:
+    write_csv(OBJECT_TABLES[split].at(train_dir), NOVEL_COLUMNS,
+              [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
 
 
-def read_novel_objects(train_dir: Path) -> tuple[ObjectRow, ...]:
-    """001 Table I's rows per target object, without the Total row."""
-    path, out = NOVEL_OBJECTS.at(train_dir), []
-    for i, r in enumerate(_rows(NOVEL_OBJECTS, train_dir, NOVEL_COLUMNS), start=1):
+def read_novel_objects(train_dir: Path, split: str = "test") -> tuple[ObjectRow, ...]:
+    """001 Table I's rows per target object of ``split`` (default: the sealed test objects), without Total."""
+    table = OBJECT_TABLES[split]
+    path, out = table.at(train_dir), []
+    for i, r in enumerate(_rows(table, train_dir, NOVEL_COLUMNS), start=1):
         counts = [_count(path, i, c, r[c]) for c in NOVEL_COLUMNS[1:5]]
         if counts[0] > counts[1] or counts[2] > counts[3]:
             raise ArtifactError(f"{path}: row {i}: more correct predictions than attempts")
@@ -396,6 +412,7 @@ class QuerySummary:
     motivator: str  # the motivator option ("ee"), else its class's name
     seed: int
     queries: int
+    test_set: str = "test"  # the split its curve is measured on ("test", or "val" when choosing)
 
 
 def write_query_summary(query_dir: Path, summary: Mapping[str, Any]) -> None:
@@ -408,4 +425,7 @@ def read_query_summary(query_dir: Path) -> QuerySummary:
     if not isinstance(values["motivator"], str) or not all(
             isinstance(values[k], int) and not isinstance(values[k], bool) for k in ("seed", "queries")):
         raise ArtifactError(f"{path}: {values}: expected a motivator's name, an integer seed and a count of queries")
-    return QuerySummary(**values)
+    test_set = summary.get("test_set", "test")
+    if test_set not in ("test", "val"):
+        raise ArtifactError(f"{path}: test_set={test_set!r}: expected test or val")
+    return QuerySummary(**values, test_set=test_set)

@@ -80,5 +80,5 @@ def full_arms(options: list[PluginOption]) -> dict[str, dict[str, Any]]:
 
 OPTIONS.append(PluginOption(
     "motivator", "albl", f"{MOTIVATORS}.albl.ActiveLearningByLearning", ALBLConfig,
-    "Active Learning by Learning (ALBL; Hsu & Lin 2015): a bandit over motivators, rewarded per unit of "
-    "Takahashi et al. 2018's Q_t time (drop an arm with ~motivator.arms.<name>)", {"arms": full_arms(OPTIONS)}))
+    "Active Learning by Learning (ALBL; Hsu & Lin 2015): EXP4.P over motivators, each rewarded by its share "
+    "of ALC(Q_t) (Takahashi et al. 2018) on a test-then-train estimate (drop an arm with ~motivator.arms.<name>)", {"arms": full_arms(OPTIONS)}))

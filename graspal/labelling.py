@@ -4,8 +4,12 @@ A trial's label γ is its control program's terminal state (000 eq. 1): the reco
 default, or one re-derived from the stored φ, φ̇ traces with the configured ε1, ε2 (pass
 ``outcome=lambda trial: relabel(trial, eps1, eps2)``). Each frame chosen from a trial inherits
 that label (001 §II-C). Trials without a label (UNDEFINED, or never settled) are left out and
-reported with their reasons. Training trials and novel-object test trials (``Trial.split``)
-never share a :class:`Samples`.
+reported with their reasons. Trials of different splits (``Trial.split``: training objects and each
+set of novel objects) never share a :class:`Samples`.
+
+A novel-object trial's samples are its pre-grasp frames (``Frame.pregrasp``): the images the robot
+takes at rest before its program acts, which are what it has when it must predict γ (001 §III). A
+training trial's samples are drawn from all its frames, as below.
 
 Frames are chosen by stratified sampling: a trial's eligible frames are cut into ``count``
 equal, consecutive strata and one frame is drawn uniformly from each. The samples so span
@@ -116,41 +120,54 @@ def build_dataset(
     outcome: Outcome = recorded_outcome,
     controllers: Collection[str] = (),
     include_first: bool = True,
+    pregrasp_splits: Collection[str] = (),
 ) -> Dataset:
     """Samples per split from ``trials`` (streamed: only the chosen frames are kept).
 
-    ``frames_per_trial``: frames per trial for each split, e.g. ``{"train": 20, "test": 10}`` (000 §IV-C);
-    a trial of another split is an error. ``outcome``: the trial's terminal state γ^T. ``controllers``:
-    only frames taken while one of these ran are eligible (empty: every frame). The frames of trial k
-    are drawn from a generator seeded by (one draw from ``rng``, k): the same ``rng`` state picks the
-    same frames of a trial whichever shards, order or other trials come with it.
+    ``frames_per_trial``: frames per trial drawn by strata for each such split, e.g. ``{"train": 20}``
+    (000 §IV-C); ``pregrasp_splits``: splits whose samples are each trial's pre-grasp frames (a trial with
+    none is left out, with its reason); a trial of any other split is an error. ``outcome``: the trial's
+    terminal state γ^T. ``controllers``: only frames taken while one of these ran are eligible for a
+    drawn split (empty: every frame). The frames of trial k are drawn from a generator seeded by (one draw
+    from ``rng``, k): the same ``rng`` state picks the same frames of a trial whichever shards, order or
+    other trials come with it.
     """
     for split, count in frames_per_trial.items():
         if count <= 0:
             raise ValueError(f"frames_per_trial[{split!r}]={count}: expected a positive number of frames")
+    if set(frames_per_trial) & set(pregrasp_splits):
+        raise ValueError(f"splits {sorted(set(frames_per_trial) & set(pregrasp_splits))}: drawn and pre-grasp both")
     root = int(rng.integers(2**63))
-    rows: dict[str, list[tuple[int, dict[str, np.ndarray]]]] = {split: [] for split in frames_per_trial}
+    splits = [*frames_per_trial, *pregrasp_splits]
+    rows: dict[str, list[tuple[int, dict[str, np.ndarray]]]] = {split: [] for split in splits}
     excluded: list[Excluded] = []
     seen: set[int] = set()
     shape: tuple[int, ...] | None = None
     for trial in trials:
         tid = trial.trial_id
-        if trial.split not in frames_per_trial:
-            raise ValueError(f"trial {tid}: split {trial.split!r}: expected one of {sorted(frames_per_trial)}")
+        if trial.split not in rows:
+            raise ValueError(f"trial {tid}: split {trial.split!r}: expected one of {sorted(rows)}")
         if tid in seen:
             raise ValueError(f"trial {tid} appears twice among the trials")
         seen.add(tid)
         target = target_name(trial)
         state = outcome(trial)
         gamma = label(state)
-        eligible = [i for i, f in enumerate(trial.frames) if not controllers or f.controller in controllers]
+        pregrasp = trial.split in pregrasp_splits
+        eligible = [i for i, f in enumerate(trial.frames)
+                    if (f.pregrasp if pregrasp else not controllers or f.controller in controllers)]
         if gamma is None or not eligible:
-            why = _reason(trial, state) if gamma is None else "no eligible frames"
+            why = _reason(trial, state) if gamma is None else (
+                "no pre-grasp frames (recorded before graspal took them: collect again)" if pregrasp
+                else "no eligible frames")
             excluded.append(Excluded(tid, trial.split, target, state, why))
             continue
-        trial_rng = np.random.default_rng([root, tid])
-        picks = select_frames(len(eligible), frames_per_trial[trial.split], trial_rng, include_first)
-        chosen = [trial.frames[eligible[i]] for i in picks]
+        if pregrasp:
+            chosen = [trial.frames[i] for i in eligible]
+        else:
+            trial_rng = np.random.default_rng([root, tid])
+            picks = select_frames(len(eligible), frames_per_trial[trial.split], trial_rng, include_first)
+            chosen = [trial.frames[eligible[i]] for i in picks]
         z = np.stack([f.depth for f in chosen]).astype(np.float32, copy=False)
         shape = shape or z.shape[1:]
         if z.shape[1:] != shape:

@@ -11,6 +11,7 @@ directory's lock (graspal.rundir), which is held until the last stage ends.
 from __future__ import annotations
 
 import logging
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +42,7 @@ class Plan:
     inputs: dict[str, Path]
     record: StageRecord
     done: bool
+    earlier: StageRecord | None  # its record from an unfinished earlier attempt here: this run resumes it
 
 
 def record_inputs(inputs: dict[str, Path]) -> dict[str, str]:
@@ -121,8 +123,19 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
             )
         fingerprints[stage.name] = fp
         record = StageRecord("running", fp, sections, record_inputs(inputs))
-        plans.append(Plan(stage, settings, inputs, record, done=old is not None and old.status == "done"))
+        done = old is not None and old.status == "done"
+        plans.append(Plan(stage, settings, inputs, record, done, None if done else old))
     return plans
+
+
+THREAD_ENV = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")  # the environment variables that set torch's thread count
+
+
+def threads() -> tuple[int, dict[str, str]]:
+    """torch's intra-op thread count, and those of THREAD_ENV that are set."""
+    import torch  # loaded with Lightning when a run starts, not by `graspal --help`
+
+    return torch.get_num_threads(), {k: os.environ[k] for k in THREAD_ENV if k in os.environ}
 
 
 def make_fabric(cfg: DictConfig, root: Path) -> Any:
@@ -186,6 +199,11 @@ def _run_stages(cfg: DictConfig, run: RunDir, plans: list[Plan], fabric: Any, op
         log.info("stage %s: starting (inputs: %s)", name, {k: str(v) for k, v in p.inputs.items()} or "none")
         p.record.options, p.record.overrides = dict(options or {}), list(overrides or [])
         p.record.task_name, p.record.tags = str(cfg.task_name), [str(t) for t in cfg.tags]
+        p.record.torch_threads, p.record.thread_env = threads()
+        if p.earlier is not None and p.earlier.torch_threads not in (0, p.record.torch_threads):
+            log.warning("stage %s: resumed on %d torch threads, its earlier attempt ran on %d: results may differ"
+                        " from an uninterrupted run's (reduction order)", name, p.record.torch_threads,
+                        p.earlier.torch_threads)
         run.write(name, p.record)
         start = time.perf_counter()
         ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))

@@ -84,6 +84,8 @@ class StageRecord:
     error: str = ""  # why the stage failed, when its status is "failed"
     task_name: str = ""  # the run's task_name ("graspal" unless the command named it)
     tags: list[str] = field(default_factory=list)  # the run's tags (tags=[a,b])
+    torch_threads: int = 0  # torch's intra-op threads it ran with (results depend on them); 0: not recorded
+    thread_env: dict[str, str] = field(default_factory=dict)  # OMP_NUM_THREADS, MKL_NUM_THREADS where set
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:

@@ -38,6 +38,15 @@ def label(state: ControllerState) -> int | None:
     return {ControllerState.CONVERGED: 1, ControllerState.QUIESCENT: 0}.get(state)
 
 
+# The splits of a collection, by the objects their scenes hold: training objects; novel validation objects,
+# for every choice of recipe, size, threshold or option; novel test objects, sealed, for the figures a
+# report states; and near twins of training objects, reported beside the test objects (DESIGN §14).
+SPLIT_NAMES = {"train": "training objects", "val": "validation objects", "test": "sealed test objects",
+               "near": "near twins of training objects"}
+SPLITS = tuple(SPLIT_NAMES)
+NOVEL_SPLITS = SPLITS[1:]
+PREGRASP = ""  # Frame.controller of a pre-grasp frame: taken at the start pose, before any controller acts
+
 GOAL_SIZE = 7  # g = (x_L, y_L, z_L, x_R, y_R, z_R, F_ref), 000 §IV-B
 
 
@@ -82,9 +91,14 @@ class Frame:
     depth: np.ndarray  # (H, W) float32, metres, NaN where the sensor returned nothing
     head_angle: float  # s of 000 §IV-B, rad
     joints: np.ndarray  # joint positions at t, in Trial.joint_names order
-    controller: str  # controller running at t
-    state: ControllerState  # its state at t
+    controller: str  # controller running at t; PREGRASP before the program's first command
+    state: ControllerState  # its state at t (UNDEFINED for a pre-grasp frame)
     poses: dict[str, np.ndarray] = field(default_factory=dict)  # Robot.link_poses() at t: frame → 4×4 in the robot frame
+
+    @property
+    def pregrasp(self) -> bool:
+        """Taken with the robot still at its start pose, before any controller moved it (001 §III)."""
+        return self.controller == PREGRASP
 
 
 @dataclass
@@ -120,7 +134,7 @@ class Trial:
 
     trial_id: int  # index of the trial within its collect run
     seed: int  # seed of the trial's scene, goal and noise
-    split: str  # "train" (training objects) or "test" (novel objects)
+    split: str  # one of SPLITS: "train" (training objects), or novel objects: "val", "test", "near"
     goal: Goal
     camera: Camera
     objects: list[SceneObject]

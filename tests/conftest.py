@@ -39,10 +39,11 @@ def make_config() -> Callable[[list[str] | None], DictConfig]:
 
 @pytest.fixture(scope="session")
 def collected(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A run with 40 collected and labelled pybullet trials (30 training scenes, 10 novel-object scenes)."""
+    """A run with 40 collected and labelled pybullet trials (the main job's split: 25 training scenes, 15
+    novel-object scenes, 5 each of validation, sealed test and near-twin objects)."""
     root = tmp_path_factory.mktemp("collected")
     cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=40", "collect.workers=1",
-                       "label.train_frames=6", "label.test_frames=4"])
+                       "label.train_frames=6"])
     run_pipeline(cfg, root, STAGES)
     return root
 

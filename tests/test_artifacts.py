@@ -81,5 +81,5 @@ def test_a_damaged_or_foreign_file_is_one_line_naming_it(tmp_path: Path, name: s
 def test_a_missing_file_says_what_was_expected(tmp_path: Path) -> None:
     with pytest.raises(ArtifactError, match=r"sources.json: missing; expected the collect stage's list of MCAP"):
         artifacts.read_sources(tmp_path)
-    with pytest.raises(ArtifactError, match=r"train.npz: missing; expected the label stage's train samples"):
+    with pytest.raises(ArtifactError, match=r"train.npz: missing; expected the label stage's samples of the training objects"):
         artifacts.read_samples(tmp_path, "train")

@@ -11,7 +11,7 @@ from conftest import SMALL_TRAIN, STAGES, compose_run, run_graspal
 from graspal import artifacts
 from graspal.orchestrator import run_pipeline
 from graspal.training.checkpoint import network_from_checkpoint
-from graspal.training.evaluate import wilson
+from graspal.evaluation.significance import wilson
 from graspal.training.predict import predict_trials
 
 
@@ -38,11 +38,14 @@ def test_the_command_scores_the_network_on_the_novel_trials_with_an_interval(tra
     trials = predict_trials(network_from_checkpoint(trained / "train" / "best.ckpt"),
                             artifacts.read_samples(collected / "label", "test"))
     per_trial = summary["novel_objects_per_trial"]
-    assert per_trial["n"] == len(trials.y) == 10
+    assert per_trial["n"] == len(trials.y) == 5 and summary["split"] == "test"
     assert per_trial["accuracy"] == pytest.approx(float((trials.predicted == trials.y).mean()))
     low, high = summary["per_trial_accuracy_95"]
-    assert low <= per_trial["accuracy"] <= high and high - low > 0.2  # ten trials say little
+    assert low <= per_trial["accuracy"] <= high and high - low > 0.2  # five trials say little
     assert (out / "novel_objects.md").read_text().count("|") > 10
+    validation = run_graspal("evaluate", str(trained), str(collected), "--split", "val", "--out", str(out), cwd=tmp_path)
+    assert validation.returncode == 0 and "on the validation objects of" in validation.stdout
+    assert json.loads((out / "evaluate.json").read_text())["split"] == "val" and (out / "val_objects.md").is_file()
 
 
 @pytest.mark.parametrize(("args", "message"), [

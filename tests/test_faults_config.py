@@ -23,7 +23,7 @@ BAD_OPTIONS = [  # (overrides, what the line must name)
     (["stages=[colect]"], ["unknown stage 'colect'"]),
     (["stages=[label]"], ["needs the artifacts of stage 'collect'"]),
     (["collect.trials=0"], ["collect.trials=0", "positive"]),
-    (["collect.test_fraction=1.0"], ["collect.test_fraction=1.0"]),
+    (["collect.novel_fraction=1.0"], ["collect.novel_fraction=1.0"]),
     (["collect.workers=-1"], ["collect.workers=-1"]),
     (["label.train_frames=0"], ["label.train_frames=0"]),
     (["motivator=mein", "motivator.radius=-0.1"], ["motivator.radius=-0.1", "expected list[float]"]),
@@ -97,7 +97,7 @@ def test_the_command_checks_hydra_run_dir_before_hydra_makes_it(tmp_path: Path, 
 def test_stages_in_any_order_run_in_pipeline_order(tmp_path: Path, collected: Path) -> None:
     """stages=[train,label] runs label then train; the manifest records them in that order."""
     cfg = compose_run(["stages=[train,label]", f"from_run={collected}", "trainer.max_epochs=1", "train.batch_size=32",
-                       "label.train_frames=6", "label.test_frames=4"])
+                       "label.train_frames=6"])
     out = run_pipeline(cfg, tmp_path / "run", STAGES)
     assert list(out) == ["label", "train"]
     import json

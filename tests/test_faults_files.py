@@ -177,7 +177,7 @@ def collect_copy(collected: Path, tmp_path: Path, shards: list[Path] | None = No
     return earlier
 
 
-LABEL = ["stages=[label]", "label.train_frames=6", "label.test_frames=4"]
+LABEL = ["stages=[label]", "label.train_frames=6"]
 BAD_SHARDS: dict[str, Callable[[Path, Path], object]] = {  # (shard to write, a real shard) -> damage
     "random bytes": lambda p, real: p.write_bytes(b"\x89MCAP0\r\n" + np.random.default_rng(3).bytes(5000)),
     "empty": lambda p, real: p.write_bytes(b""),

@@ -169,7 +169,7 @@ def test_a_full_disk_gives_one_line_naming_the_file(tmp_path: Path, collected: P
     disk = tmp_path / "disk"
     disk.mkdir()
     out = in_namespace(f"mount -t tmpfs -o size=256k tmpfs {disk} && exec {GRASPAL} stages=[label]"
-                       f" label.train_frames=6 label.test_frames=4 from_run={collected} hydra.run.dir={disk}/run",
+                       f" label.train_frames=6 from_run={collected} hydra.run.dir={disk}/run",
                        tmp_path)
     one_line(out, 2, f"{disk}/run/label/", "No space left on device")
 
@@ -186,7 +186,7 @@ def test_a_read_only_stage_directory_gives_one_line_naming_the_file(tmp_path: Pa
     run = tmp_path / "run"
     (run / "label").mkdir(parents=True)
     out = in_namespace(f"mount --bind {run}/label {run}/label && mount -o remount,bind,ro {run}/label && exec"
-                       f" {GRASPAL} stages=[label] label.train_frames=6 label.test_frames=4 from_run={collected}"
+                       f" {GRASPAL} stages=[label] label.train_frames=6 from_run={collected}"
                        f" hydra.run.dir={run}", tmp_path)
     one_line(out, 2, f"{run}/label/", "Read-only file system")
     assert json.loads((run / "manifest.json").read_text())["stages"]["label"]["status"] == "failed"

@@ -40,7 +40,7 @@ def goal_rows(x: float, z: float) -> torch.Tensor:
 @pytest.fixture(scope="module")
 def lone_box():
     """(depth, head angle, camera) of a settled scene holding one box at (BOX_X, 0): real physics and rendering."""
-    scenes = SceneSampler.Config(train_objects=["box"], test_objects=["marker"], train_distractors=[0, 0],
+    scenes = SceneSampler.Config(train_objects=["box"], train_distractors=[0, 0],
                                  test_distractors=[0, 0], target_x=[BOX_X, BOX_X], target_y=[0.0, 0.0])
     backend = PybulletBackend(PybulletBackend.Config(scenes=scenes))
     backend.start(0)

@@ -12,7 +12,7 @@ from test_recording import synthetic_trial
 from graspal.labelling import build_dataset, select_frames
 from graspal.recording import ShardWriter, read_trials
 from graspal.samples import Samples
-from graspal.trial import ControllerState
+from graspal.trial import PREGRASP, ControllerState
 
 C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.UNDEFINED
 FRAMES = {"train": 3, "test": 2}
@@ -140,3 +140,19 @@ def test_from_a_shard_to_saved_samples(tmp_path: Path) -> None:
     assert np.isnan(from_file.samples["train"].z).any()
     empty = build_dataset(trials[:3], FRAMES, np.random.default_rng(5)).samples["test"]
     assert len(empty) == 0 and empty.z.shape == (0, 120, 160)
+
+
+def test_a_novel_split_keeps_exactly_each_trials_pregrasp_frames() -> None:
+    with_pregrasp = synthetic_trial(5, "test", C, n_frames=8, target="duck")
+    for frame in with_pregrasp.frames[:3]:
+        frame.controller, frame.t = PREGRASP, 0.0
+    without = synthetic_trial(6, "test", Q, n_frames=8, target="duck")  # recorded before pre-grasp frames
+    data = build_dataset([synthetic_trial(0), with_pregrasp, without], {"train": 3}, np.random.default_rng(0),
+                         pregrasp_splits=("test",))
+    test = data.samples["test"]
+    assert test.trial.tolist() == [5, 5, 5] and test.t.tolist() == [0.0, 0.0, 0.0]
+    assert [z.tobytes() for z in test.z] == [f.depth.tobytes() for f in with_pregrasp.frames[:3]]
+    assert [(e.trial_id, e.reason) for e in data.excluded] == [
+        (6, "no pre-grasp frames (recorded before graspal took them: collect again)")]
+    with pytest.raises(ValueError, match="drawn and pre-grasp both"):
+        build_dataset([], {"test": 3}, np.random.default_rng(0), pregrasp_splits=("test",))

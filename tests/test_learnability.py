@@ -1,4 +1,4 @@
-"""`graspal learnability`: the privileged ceiling and label repeatability of a collected run, real physics."""
+"""`graspal learnability`: the geometry baseline and label repeatability of a collected run, real physics."""
 
 from __future__ import annotations
 
@@ -8,30 +8,31 @@ from pathlib import Path
 import numpy as np
 
 import pybullet as p
-from graspal.diagnostics.ceiling import ceiling
 from graspal.diagnostics.features import GEOMETRY, Features, paddle_overlap, yaw_of
+from graspal.diagnostics.geometry_baseline import geometry_baseline
 from graspal.diagnostics.overlap import outcome_by_overlap, whole_paddle_by_target
 from graspal.robot_model import HAND_LINK, HANDS, URDF, paddle_extents
 from graspal.trial import Goal
 from conftest import run_graspal
 
 
-def test_the_command_prints_the_ceiling_and_the_repeatability_of_a_run(collected: Path, tmp_path: Path) -> None:
+def test_the_command_prints_the_geometry_baseline_and_the_label_repeatability(collected: Path, tmp_path: Path) -> None:
     out = tmp_path / "learn"
     done = run_graspal("learnability", str(collected), "--replays", "2", "--replay-trials", "3", "--out", str(out),
                        cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert "Privileged ceiling" in done.stdout and "Repeatability (3 trials × 2 replays" in done.stdout
+    assert "Geometry baseline" in done.stdout and "Repeatability (3 trials × 2 replays" in done.stdout
+    assert "ceiling" not in done.stdout.lower()
     report = json.loads((out / "learnability.json").read_text())
-    (row,) = report["ceiling"]
-    assert row["train_trials"] == 30 and 0.0 <= row["held_out"] <= 1.0 and 0.0 <= row["novel"] <= 1.0
+    (row,) = report["geometry_baseline"]
+    assert row["train_trials"] == 25 and 0.0 <= row["held_out"] <= 1.0 and 0.0 <= row["novel"] <= 1.0
     replays = report["repeatability"]["replays"]
     assert len(replays) == 3 and all(len(r["replayed"]) == 2 for r in replays)
     assert 0.0 <= report["repeatability"]["agreement"] <= 1.0
     assert (out / "learnability.md").read_text().startswith("# Learnability of the labels")
     assert "paddles' overlap" in done.stdout and "with whole paddles against it" in done.stdout
     bands = report["overlap"]
-    assert sum(b["trials"] for b in bands) == 30 and bands[0]["low"] is None and bands[-1]["high"] is None
+    assert sum(b["trials"] for b in bands) == 25 and bands[0]["low"] is None and bands[-1]["high"] is None
     assert sum(w["trials"] for w in report["whole_paddle"]) == bands[-1]["trials"]
 
 
@@ -42,14 +43,14 @@ def test_bad_input_gets_one_line_naming_it(collected: Path, tmp_path: Path) -> N
     assert done.returncode == 2 and "--replays=-1" in done.stderr and "Traceback" not in done.stderr
 
 
-def test_the_ceiling_learns_a_rule_of_the_geometry() -> None:
+def test_the_geometry_baseline_learns_a_rule_of_the_geometry() -> None:
     """γ = 1 exactly when the goal lies below the object's top: the classifier finds it, the base rate does not."""
     rng = np.random.default_rng(0)
     n = 300
     geometry = rng.uniform(-1, 1, size=(n, len(GEOMETRY)))
     y = (geometry[:, GEOMETRY.index("goal_dz")] < 0).astype(np.int64)
-    split = np.where(np.arange(n) < 240, "train", "test")
-    c = ceiling(Features(geometry, np.full(n, "box"), y, split, np.arange(n)))
+    split = np.where(np.arange(n) < 240, "train", "val")
+    c = geometry_baseline(Features(geometry, np.full(n, "box"), y, split, np.arange(n)))
     assert c.held_out > 0.9 and c.novel > 0.9 and c.held_out_base < 0.7
 
 
@@ -86,7 +87,7 @@ def test_the_outcome_is_counted_per_band_of_overlap_on_training_trials() -> None
     geometry = np.zeros((len(overlap), len(GEOMETRY)))
     geometry[:, GEOMETRY.index("paddle_overlap")] = overlap
     y = np.array([0, 0, 1, 1, 1, 1, 0, 1, 1])
-    split = np.array(["train"] * 8 + ["test"])  # the novel-object trial is left out
+    split = np.array(["train"] * 8 + ["val"])  # the validation-object trial is left out
     names = np.array(["box", "box", "box", "box", "box", "ball", "ball", "box", "box"])
     data = Features(geometry, names, y, split, np.arange(len(y)))
     bands = {b.name: (b.trials, b.converged) for b in outcome_by_overlap(data)}

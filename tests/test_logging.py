@@ -68,7 +68,9 @@ def test_graspal_logs_the_query_curve_and_the_config_to_tensorboard(tmp_path: Pa
     assert not (run / "logs" / "csv").exists() and not (run / "train" / "logs").exists()  # logger=tensorboard alone
     manifest = json.loads((run / "manifest.json").read_text())
     assert {(s["task_name"], tuple(s["tags"])) for s in manifest["stages"].values()} == {("grasp-demo", ("a", "b"))}
-    assert "Task: grasp-demo. Tags: a, b." in (run / "report" / "report.md").read_text()
+    (threads,) = {s["torch_threads"] for s in manifest["stages"].values()}  # every stage records its count
+    assert f"Task: grasp-demo. Tags: a, b. Torch threads: {threads} (results depend on the count)." in (
+        run / "report" / "report.md").read_text()
 
 
 def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, collected: Path) -> None:

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import logging
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
+import torch
 
 from graspal.errors import InputError
 from graspal.orchestrator import BackendMissing, run_pipeline
@@ -175,3 +178,50 @@ def test_a_stage_gets_one_plugin_per_set_of_arguments(tmp_path: Path) -> None:
     first, again, other = (ctx.plugin("network", seed=s) for s in (1, 1, 2))
     assert first is again and other is not first
     assert not all(a.equal(b) for a, b in zip(first.parameters(), other.parameters()))
+
+
+class FailsFirst(Produce):
+    """A test 'collect' whose first run fails, leaving an unfinished record for the next run to resume."""
+
+    def run(self, ctx: StageContext) -> dict[str, Any]:
+        if not self.calls:
+            self.calls += 1
+            raise RuntimeError("interrupted")
+        return super().run(ctx)
+
+
+@pytest.fixture
+def keep_threads() -> Iterator[None]:
+    """torch's thread count as it was before the test."""
+    before = torch.get_num_threads()
+    yield
+    torch.set_num_threads(before)
+
+
+def test_every_stage_records_its_thread_count(make_config, tmp_path: Path, monkeypatch, keep_threads) -> None:
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    torch.set_num_threads(3)
+    run_pipeline(make_config([*BARE, "stages=[collect,label]", "collect.trials=2"]), tmp_path, stage_set())
+    stages = json.loads((tmp_path / "manifest.json").read_text())["stages"]
+    assert {n: (s["torch_threads"], s["thread_env"]) for n, s in stages.items()} == {
+        n: (3, {"OMP_NUM_THREADS": "3"}) for n in ("collect", "label")}
+
+
+@pytest.mark.parametrize("resumed_on", [1, 2])
+def test_a_stage_resumed_on_another_thread_count_says_so_in_one_line(make_config, tmp_path: Path, caplog,
+                                                                     keep_threads, resumed_on: int) -> None:
+    stages = {**stage_set(), "collect": FailsFirst()}
+    cfg = make_config([*BARE, "stages=[collect,label]", "collect.trials=2"])
+    torch.set_num_threads(1)
+    with pytest.raises(RuntimeError, match="interrupted"):
+        run_pipeline(cfg, tmp_path, stages)
+    torch.set_num_threads(resumed_on)
+    with caplog.at_level(logging.WARNING, logger="graspal.orchestrator"):
+        assert run_pipeline(cfg, tmp_path, stages)["label"]["n"] == 2  # it proceeds
+    warned = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING
+              and r.name == "graspal.orchestrator"]
+    assert warned == ([] if resumed_on == 1 else [
+        "stage collect: resumed on 2 torch threads, its earlier attempt ran on 1: results may differ from an"
+        " uninterrupted run's (reduction order)"])
+    assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]["torch_threads"] == resumed_on

@@ -26,8 +26,9 @@ def test_collect_and_label_on_real_physics(collected: Path) -> None:
     assert trial_ids(collected) == list(range(40))
     balance = artifacts.read_balance(collected / "label")
     train = balance["splits"]["train"]["trials"]
-    assert 0.3 <= train["1"] / (train["1"] + train["0"]) <= 0.7  # 000's goals straddle the targets about half the time
-    assert balance["splits"]["test"]["trials"]["1"] + balance["splits"]["test"]["trials"]["0"] == 10
+    assert 0.1 <= train["1"] / (train["1"] + train["0"]) <= 0.6  # 000's goals and the many shapes: about 28% converge
+    novel = {split: sum(balance["splits"][split]["trials"].values()) for split in ("val", "test", "near")}
+    assert novel == {"val": 5, "test": 5, "near": 5}  # the novel trials take the novel splits in turn
 
 
 def test_two_workers_record_the_same_trials_as_one(tmp_path: Path, collected: Path) -> None:
@@ -42,9 +43,11 @@ def test_two_workers_record_the_same_trials_as_one(tmp_path: Path, collected: Pa
 
 
 def test_a_killed_collect_resumes_to_exactly_n_trials(tmp_path: Path) -> None:
+    """…and, resumed on another torch thread count, says so in one line and records the new count."""
     args = ["+backend=pybullet", "stages=[collect]", "collect.trials=14", "collect.workers=1", f"hydra.run.dir={tmp_path}"]
     exe = Path(sys.executable).with_name("graspal")
-    proc = subprocess.Popen([str(exe), *args], cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen([str(exe), *args], cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env={**os.environ, "OMP_NUM_THREADS": "1"})
     shard = tmp_path / "collect" / "shard-0.mcap"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
@@ -55,9 +58,13 @@ def test_a_killed_collect_resumes_to_exactly_n_trials(tmp_path: Path) -> None:
     proc.wait()
     kept = scan(shard).trial_ids
     assert 4 <= len(kept) < 14, "the kill came too late to test resuming"
-    out = run_graspal(*args, cwd=tmp_path)
+    out = run_graspal(*args, cwd=tmp_path, env={"OMP_NUM_THREADS": "2"})
     assert out.returncode == 0, out.stderr
     assert trial_ids(tmp_path) == list(range(14))
+    warned = [line for line in (out.stdout + out.stderr).splitlines() if "torch threads" in line]
+    assert len(warned) == 1 and "stage collect: resumed on 2 torch threads, its earlier attempt ran on 1" in warned[0]
+    record = json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]
+    assert record["torch_threads"] == 2 and record["thread_env"]["OMP_NUM_THREADS"] == "2"
 
 
 MOTIVATORS = ["random", "me", "medo", "mein", "ee", "hybrid"]

@@ -10,7 +10,8 @@ import pytest
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.config import RobotConfig
-from graspal.backends.pybullet.objects import CATALOG, CAUSES, DISTRACTORS, NOVEL, TRAINING, ObjectSpec
+from graspal.backends.pybullet.catalog import CATALOG, TARGETS
+from graspal.backends.pybullet.objects import CAUSES, DISTRACTORS, NEAR, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
@@ -23,8 +24,10 @@ TARGET_X = 0.34  # the single-object scenes put their target here, at y = 0
 
 
 def single_object(train: str = "box", test: str = "marker", y: float = 0.0, **changes) -> PybulletBackend.Config:
-    """Scenes of one target at (TARGET_X, y), no distractors."""
-    scenes = SceneSampler.Config(train_objects=[train], test_objects=[test], train_distractors=[0, 0],
+    """Scenes of one target at (TARGET_X, y), no distractors (split "test" holds ``test``)."""
+    others = [s.name for s in NEAR if s.name not in (train, test)][:1]
+    scenes = SceneSampler.Config(train_objects=[train], val_objects=[TARGETS["val"][0].name], test_objects=[test],
+                                 near_objects=others, train_distractors=[0, 0],
                                  test_distractors=[0, 0], target_x=[TARGET_X, TARGET_X], target_y=[y, y])
     return PybulletBackend.Config(scenes=scenes, **changes)
 
@@ -205,7 +208,7 @@ WONG2016_Z = 0.15  # the wong2016 preset's fixed grasp height (conf/app/experime
 
 
 @pytest.mark.parametrize("y", [0.0, 0.06, -0.075], ids=["centred", "nearer-left", "nearer-right"])
-@pytest.mark.parametrize("spec", [s for s in NOVEL if not s.graspable], ids=lambda s: s.name)
+@pytest.mark.parametrize("spec", [s for s in NEAR if not s.graspable], ids=lambda s: s.name)
 def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, y, grasp) -> None:
     """Between the hands at the wong2016 grasp height, centred or nearer one paddle (where the first to
     touch it may tip it against the other: an upright marker wedged there), each fails the way its cause says."""
@@ -231,8 +234,8 @@ def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, y, gra
 def test_every_object_states_a_depth_visible_cause_exactly_when_not_graspable() -> None:
     for spec in CATALOG.values():
         assert bool(spec.cause) != spec.graspable and (not spec.cause or spec.cause in CAUSES), spec.name
-    assert sum(not s.graspable for s in NOVEL) >= 0.4 * len(NOVEL)
-    assert not {s.name for s in NOVEL} & {s.name for s in TRAINING}
+    assert sum(not s.graspable for s in NEAR) >= 0.4 * len(NEAR)
+    assert not {s.name for s in NEAR} & {s.name for s in TRAINING}
     with pytest.raises(ValueError, match="cause"):
         ObjectSpec("x", "cube.obj", (0.1, 0.1, 0.1), 0.1, False)
 

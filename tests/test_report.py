@@ -215,7 +215,7 @@ def test_training_results_of_001(report):
     md = report.read_text()
     assert "| Trash can | graspable | 5/5 | 4/5 | 90.00% |" in md
     assert "| Small ball | too small | - | 5/5 | 100.00% |" in md
-    assert "| Total |   | 10/10 | 18/20 | 93.33% |" in md  # conv3: two runs summed
+    assert "| Total |   | 10/10 | 18/20 | 93.33% (95% 78.7–98.2%) |" in md  # conv3: two runs summed, Wilson
     val = [r for r in _read_csv(report.parent / "val_accuracy.csv") if r["network"] == "conv3"]
     assert len(val) == 6 and float(val[-1]["mean_val_accuracy"]) == pytest.approx(0.91 * (1 - 0.5**6))
     assert {r["network"] for r in _read_csv(report.parent / "novel_objects.csv")} == {"conv1", "conv3", "conv5"}
@@ -273,7 +273,7 @@ def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_noth
                   "novel_objects_per_trial": (0.85 if warnings == [] else 0.68, 0.68)}
         _train_job(tmp_path / "sweep" / str(i), network, 0, 0.9, blocks, warnings)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
-    assert "## Training: held-out training-object accuracy (Wong et al. 2016, Fig. 9)" in md
+    assert "## Training: validation-object accuracy (Wong et al. 2016, Fig. 9)" in md
     assert "| conv1 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.680 (0.680) |" in md
     assert "| conv3 | 1 | 0.900 (0.550) | 0.800 (0.600) | 0.850 (0.680) |" in md
     assert "- conv1 (0): novel objects, per trial (K = 5): the network predicts γ = 0 for every trial" in md
@@ -290,3 +290,14 @@ def test_a_network_trained_with_several_seeds_shows_the_spread_of_its_runs(tmp_p
     assert "| conv3 | 2 | 0.900 ± 0.000 (0.550) | 0.800 ± 0.000 (0.600) | 0.800 ± 0.071 (0.680) |" in md
     (row,) = _read_csv(tmp_path / "out" / "accuracy.csv")
     assert float(row["novel_objects_per_trial_accuracy_sd"]) == pytest.approx(0.1 / 2 ** 0.5)
+
+
+def test_the_report_names_the_torch_thread_counts_its_runs_ran_on(tmp_path: Path):
+    for i, threads in enumerate((2, 1, 2, 0)):  # 0: a manifest from before the count was recorded
+        job = tmp_path / "sweep" / str(i)
+        _train_job(job, "conv3", i, 0.9)
+        record = RunDir(job).done("train")
+        record.torch_threads = threads
+        RunDir(job).write("train", record)
+    md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
+    assert "problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count).\n" in md

@@ -141,13 +141,13 @@ def test_run_directory_holds_checkpoints_metrics_plot_and_logs(trained) -> None:
     _, result = trained
     out = result.out_dir
     epoch, val_accuracy = artifacts.read_metrics(out)
-    assert list(epoch) == list(range(1, 11)) and result.best_heldout_accuracy == val_accuracy.max()
+    assert list(epoch) == list(range(1, 11)) and result.best_val_accuracy == val_accuracy.max()
     with open(artifacts.METRICS.at(out)) as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["epoch", "train_loss", "val_loss", "val_accuracy"]
     assert [int(r["epoch"]) for r in rows] == list(range(1, 11))
     assert float(rows[-1]["train_loss"]) < float(rows[0]["train_loss"])
-    assert result.best_heldout_accuracy == max(float(r["val_accuracy"]) for r in rows)
+    assert result.best_val_accuracy == max(float(r["val_accuracy"]) for r in rows)
     assert (out / "val_accuracy.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     record = (out / "checkpoint.json").read_text()
     assert '"architecture": "conv3"' in record and '"seed": 0' in record
@@ -248,8 +248,11 @@ def test_novel_objects_markdown_shows_dashes_for_absent_states(tmp_path) -> None
                               y=np.array([0, 0, 1]), predicted=np.array([0, 0, 1]), score=np.zeros((3, 2)))
     write_novel_objects(trials, tmp_path)
     lines = (tmp_path / "novel_objects.md").read_text().splitlines()
-    assert lines[2] == "| ball |  | – | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
-    assert lines[3] == "| can |  | 1/1 | – | 100.00% |"
+    assert lines[0] == "Trials on the sealed test objects (split `test`)."
+    assert lines[4] == "| ball |  | – | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
+    assert lines[5] == "| can |  | 1/1 | – | 100.00% |"
+    write_novel_objects(trials, tmp_path, split="near")
+    assert (tmp_path / "near_objects.md").read_text().startswith("Trials on the near twins of training objects")
 
 
 def test_subsample_keeps_evenly_spaced_frames_of_every_trial() -> None:
@@ -346,10 +349,12 @@ def test_no_better_than_the_base_rate_is_said_in_words() -> None:
 
 
 def stage_context(tmp_path, train: Samples, test: Samples, max_epochs: int, **settings) -> StageContext:
-    """The train stage's context over a label directory holding ``train`` and ``test``, on the CPU."""
+    """The train stage's context over a label directory holding ``train``, and ``test`` as both the validation
+    and the sealed test objects, on the CPU."""
     label = tmp_path / "label"
     label.mkdir()
     artifacts.write_samples(label, "train", train)
+    artifacts.write_samples(label, "val", test)
     artifacts.write_samples(label, "test", test)
     network = {"_target_": "graspal.networks.conv.ConvNet", "conv_layers": 1, "input_height": SIZE[0],
                "input_width": SIZE[1], "depth_min": 0.5, "depth_max": 1.5, "hidden": 64}
@@ -375,8 +380,9 @@ def test_train_stage_names_its_metrics_and_warns_when_one_class_is_all_it_predic
     assert summary["novel_objects_per_trial"]["accuracy"] == headline["novel_object_accuracy_per_trial"]
     heldout = summary["heldout_training_objects"]
     assert heldout["predicted_gamma1"] == 0.0 and heldout["accuracy"] == heldout["majority_accuracy"]
-    assert summary["best_epoch"] >= 1 and "best_heldout_accuracy" not in summary
-    for what in ("novel objects, per sample", "novel objects, per trial (K = 5)"):
+    assert summary["best_epoch"] >= 1 and "best_val_accuracy" not in summary
+    for what in ("sealed test objects, per sample", "sealed test objects, per trial (K = 5)",
+                 "validation objects, per trial (K = 5)"):
         assert any(w.startswith(f"{what}: the network predicts γ = 0 for every") for w in summary["warnings"])
     assert headline["warnings"] == summary["warnings"]
 

@@ -12,12 +12,13 @@ defaults:
 
 # The main job's sizes: a demo that finishes in a few minutes on a 2-core laptop. The papers' sizes
 # (512 trials, 250 epochs, |L| = 1000, …) come with +experiment=takahashi2018 or +experiment=wong2016.
-# Chosen so that its network transfers to the novel objects and the whole job ends in about 5 minutes on
-# a quiet 2-core machine: 225 training and 75 novel-object trials, one worker per core; Adam (000 §IV-B)
-# at 3e-4, stopped early on the held-out training-object trials; 25 live queries over |U_s| = 100
-# candidate goals and |U_e| = 32 (000's 200 and 64 make Hybrid's look-ahead four times as costly).
+# Chosen so that the whole job ends in about 5 minutes on a quiet 2-core machine: 225 training trials and
+# 45 on each set of novel objects (validation, sealed test, near twins), one worker per core; Adam (000
+# §IV-B) at 3e-4, its epoch chosen on the validation objects; 25 live queries over |U_s| = 100 candidate
+# goals and |U_e| = 32 (000's 200 and 64 make Hybrid's look-ahead four times as costly).
 collect:
-  trials: 300
+  trials: 360
+  novel_fraction: 0.375     # 135 of 360 trials on novel objects, 45 per set
   workers: 0                # one per core, at most the backend's (the ROS bridge drives one robot)
 train:
   patience: 4

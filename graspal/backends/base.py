@@ -33,16 +33,17 @@ class Scene:
     broken: str = ""  # why the scene is unusable (an object thrown out while settling), or ""
 
     def run(self, robot: Robot, controller: Controller, goal: Goal, trial_id: int, frame_hz: float,
-            fault: Callable[[], str]) -> Trial:
-        """Run ``controller`` toward ``goal`` on ``robot``, already back at this scene's start; the recorded
-        trial (UNDEFINED, nothing run, when the scene is broken). ``fault`` is run_closed_loop's."""
+            fault: Callable[[], str], pregrasp: int) -> Trial:
+        """Run ``controller`` toward ``goal`` on ``robot``, already back at this scene's start, after
+        ``pregrasp`` frames at rest; the recorded trial (UNDEFINED, nothing run, when the scene is broken).
+        ``fault`` is run_closed_loop's."""
         trial = Trial(trial_id=trial_id, seed=self.seed, split=self.split, goal=goal, camera=robot.camera(),
                       objects=list(self.objects), joint_names=list(robot.joint_names), frames=[], traces={},
                       wall_start=time.time_ns())
         if self.broken:
             trial.reason = self.broken
             return trial
-        return run_closed_loop(robot, controller, goal, trial, 1.0 / frame_hz, fault)
+        return run_closed_loop(robot, controller, goal, trial, 1.0 / frame_hz, fault, pregrasp)
 
 
 @runtime_checkable

@@ -1,6 +1,8 @@
 """Running a control program closed-loop on a robot and recording the trial (001 §II-C), on any backend.
 
-Each control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames,
+A trial opens with its pre-grasp frames: images taken with the robot still at its start pose, before
+the program's first command (001 §III predicts γ from images "taken before the grasp action started";
+each is a new read of the sensor, so its noise differs). Then each control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames,
 with the joints and the poses of the head, hands and camera, are kept at the frame rate and whenever
 the controller or its state changes (001 §II-C: 10 Hz plus a frame on every state change).
 """
@@ -14,7 +16,7 @@ import numpy as np
 
 from graspal.control.base import Controller
 from graspal.control.robot import Robot
-from graspal.trial import ControllerState, Frame, Goal, Trace, Trial
+from graspal.trial import PREGRASP, ControllerState, Frame, Goal, Trace, Trial
 
 
 class TrialRecorder:
@@ -39,15 +41,25 @@ class TrialRecorder:
                                            poses=robot.link_poses()))
         self.last = (controller, state)
 
+    def pregrasp(self, count: int) -> None:
+        """``count`` frames of the robot at rest, at its time now, before any controller acts."""
+        robot = self.robot
+        for _ in range(count):
+            self.trial.frames.append(Frame(t=robot.time(), depth=robot.depth(), head_angle=robot.head_angle(),
+                                           joints=robot.joint_positions(), controller=PREGRASP,
+                                           state=ControllerState.UNDEFINED, poses=robot.link_poses()))
+
 
 def run_closed_loop(robot: Robot, controller: Controller, goal: Goal, trial: Trial, frame_period: float,
-                    fault: Callable[[], str]) -> Trial:
-    """Run ``controller`` toward ``goal`` until it terminates, recording into ``trial``.
+                    fault: Callable[[], str], pregrasp: int = 0) -> Trial:
+    """Take ``pregrasp`` frames at rest, then run ``controller`` toward ``goal`` until it terminates,
+    recording into ``trial``.
 
     ``fault()`` is asked after every robot step; a non-empty reason (a sim blow-up, a lost robot)
     ends the trial UNDEFINED with that reason.
     """
     recorder = TrialRecorder(trial, robot, frame_period)
+    recorder.pregrasp(pregrasp)
     controller.start(robot, goal)
     while True:
         step = controller.step(robot)

@@ -1,1 +1,1 @@
-"""How learnable a run's labels are: label repeatability under replay and a privileged-input ceiling."""
+"""How learnable a run's labels are: label repeatability under replay and a baseline on the simulator's geometry."""

@@ -1,7 +1,7 @@
 """`graspal learnability RUN [options]`: how learnable a collected run's labels are (a printed table).
 
 Reads the run's recorded trials (``RUN/collect``), prints and writes ``learnability.md`` and
-``learnability.json``: the privileged ceiling per training-set size (:mod:`.ceiling`), the outcome
+``learnability.json``: the geometry baseline per training-set size (:mod:`.geometry_baseline`), the outcome
 against the paddles' overlap with the target (:mod:`.overlap`) and, on a pybullet run, the label
 repeatability of replayed trials (:mod:`.repeatability`).
 """
@@ -22,7 +22,7 @@ from graspal.errors import InputError, require
 
 
 def _extents(name: str) -> tuple[float, float, float] | None:
-    from graspal.backends.pybullet.objects import CATALOG
+    from graspal.backends.pybullet.catalog import CATALOG
 
     spec = CATALOG.get(name)
     return None if spec is None else tuple(float(v) for v in spec.upright_extents())
@@ -38,7 +38,7 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="graspal learnability", description=__doc__)
     parser.add_argument("run", type=Path, help="a run directory with a finished collect stage")
     parser.add_argument("--sizes", type=int, nargs="*", default=[],
-                        help="training-object trial counts for the ceiling (default: all of them)")
+                        help="training-object trial counts for the geometry baseline (default: all of them)")
     parser.add_argument("--replays", type=int, default=3, help="replays per trial (0: skip repeatability)")
     parser.add_argument("--replay-trials", type=int, default=40, help="how many recorded trials to replay")
     parser.add_argument("--position-sd", type=float, default=0.003, help="object position jitter per replay, m")
@@ -54,8 +54,8 @@ def main(argv: list[str]) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from graspal import schema
-    from graspal.diagnostics.ceiling import ceiling
     from graspal.diagnostics.features import features
+    from graspal.diagnostics.geometry_baseline import geometry_baseline
     from graspal.diagnostics.overlap import outcome_by_overlap, whole_paddle_by_target
     from graspal.diagnostics.repeatability import agreement, replay_trials
     from graspal.recording import read_header, read_trials
@@ -72,13 +72,15 @@ def _run(args: argparse.Namespace) -> int:
     out = args.out or args.run / "learnability"
     out.mkdir(parents=True, exist_ok=True)
     sizes = sorted(set(args.sizes)) or [int((data.split == "train").sum())]
-    ceilings = [ceiling(data, n) for n in sizes]
+    baselines = [geometry_baseline(data, n) for n in sizes]
     lines = ["# Learnability of the labels", "", f"Run: `{args.run}`", "",
-             "## Privileged ceiling (gradient boosting on the simulator's geometry, accuracy per trial)", ""]
+             "## Geometry baseline (gradient boosting on the simulator's privileged geometry: the target, its pose"
+             " and size, the goal relative to it; accuracy per trial)", "",
+             "A reference for the depth networks, not a bound: a depth image shows shape these features lack.", ""]
     lines += _table(("training trials", "held-out (geometry + identity)", "held-out (geometry)", "base rate",
-                     "novel objects (geometry)", "novel base rate"),
+                     "validation objects (geometry)", "validation base rate"),
                     [(c.train_trials, c.held_out, c.held_out_geometry, c.held_out_base, c.novel, c.novel_base)
-                     for c in ceilings])
+                     for c in baselines])
     bands = outcome_by_overlap(data)
     lines += ["", "## The outcome against the paddles' overlap with the target (training-object trials)", "",
               "The share of the paddles' length that faces the target's box at the goal. Where γ turns from "
@@ -89,7 +91,8 @@ def _run(args: argparse.Namespace) -> int:
     whole = whole_paddle_by_target(data)
     lines += ["", "Per target, with whole paddles against it:", "",
               *_table(("target", "trials", "γ = 1"), whole)]
-    report = {"run": str(args.run), "ceiling": [asdict(c) for c in ceilings], "overlap": [asdict(b) for b in bands],
+    report = {"run": str(args.run), "geometry_baseline": [asdict(c) for c in baselines],
+              "overlap": [asdict(b) for b in bands],
               "whole_paddle": [{"target": t, "trials": n, "converged": r} for t, n, r in whole]}
     if args.replays:
         config = OmegaConf.create(read_header(shards[0]).config)

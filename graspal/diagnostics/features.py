@@ -1,7 +1,7 @@
 """Privileged inputs of a trial: what the simulator knows and no depth image states outright.
 
-The ceiling of :mod:`graspal.diagnostics.ceiling` learns γ from these instead of from (z, g, s):
-the target's identity, its pose, the goal relative to it (000 §IV-C's g in the target's frame),
+The geometry baseline (:mod:`graspal.diagnostics.geometry_baseline`) learns γ from these instead of from
+(z, g, s): the target's identity, its pose, the goal relative to it (000 §IV-C's g in the target's frame),
 its extents where the backend's object catalog knows them, how high distractors stack on it, and how
 much of the paddles' length faces the target (:func:`paddle_overlap`).
 """
@@ -37,7 +37,7 @@ class Features:
     geometry: np.ndarray  # (T, len(GEOMETRY)) float64, NaN where unknown
     target: np.ndarray  # (T,) names
     y: np.ndarray  # (T,) γ
-    split: np.ndarray  # (T,) "train" / "test"
+    split: np.ndarray  # (T,) graspal.trial.SPLITS: "train", "val", "test", "near"
     trial: np.ndarray  # (T,) trial ids
 
     def identity(self, names: list[str]) -> np.ndarray:

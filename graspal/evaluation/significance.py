@@ -171,3 +171,12 @@ def paired_test(
     else:
         signs = np.random.default_rng(seed).choice((1.0, -1.0), size=(permutations, n))
     return _result(float(d.mean()), signs @ d / n, exact, "paired", (n, n))
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson's score interval for a proportion of ``successes`` in ``n`` (z = 1.96: 95%)."""
+    if n <= 0:
+        raise ValueError(f"wilson: n={n}; expected a positive number of trials")
+    p, z2 = successes / n, z * z
+    centre, half = (p + z2 / (2 * n)) / (1 + z2 / n), z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))

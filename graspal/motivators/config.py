@@ -19,7 +19,8 @@ from graspal.trial import GOAL_SIZE
 # Which layers the one-sample look-ahead of 000 eq. (6) updates: "full" every layer (000 retrains the
 # network); "head" only the layers after the conv trunk, whose features of x and of U_e stay fixed.
 LOOKAHEADS = ("full", "head")
-ARM_COSTS = ("model", "measured")
+ADVICE = ("all", "drawn")  # ALBL: which arms score U_s each query
+FLOOR = "floor"  # curve.csv's arm of a query ALBL drew from its uniform floor, not from an arm
 ARM_NAME = re.compile(r"[a-z][a-z0-9_]*")  # an arm's name is what curve.csv's arm column holds
 
 
@@ -89,34 +90,28 @@ def default_arms() -> dict[str, Any]:
 
 @dataclass
 class ALBLConfig:
-    """ALBL's options: its arms and the bandit's reward per unit of Takahashi et al. 2018's Q_t time."""
+    """ALBL's options (graspal.motivators.albl): its arms, the Q_t it plays for, EXP4.P's floor, who advises."""
 
     arms: dict[str, Any] = option(
         {}, "name -> a motivator's plugin node (_target_ and its options); empty: ME, MEDO, MEIN, Hybrid "
         "(lookahead=head), Random")
     query_time: float = option(
-        math.inf, "t, seconds of a query in the Q_t to win (Takahashi et al. 2018: 1 or 30); inf: per query")
-    p_min: float = option(0.05, "the floor on every arm's probability (ALBL's p_min), at most 1/K for K arms")
-    learning_rate: float = option(
-        2.0, "η of w_k ← w_k·exp(η·r/p_k) (bandit.py); 0: every arm at 1/K throughout")
-    arm_cost: str = option(
-        "model", 'c_k: "model" (FLOPs ÷ flops_per_second, reproducible) or "measured" (wall time)')
-    flops_per_second: float = option(1.0e11, "the rate that turns an arm's FLOPs into seconds (arm_cost=model)")
+        math.inf, "t, seconds of a query in the Q_t to win (Takahashi et al. 2018: 1 or 30); inf: per query (Q_A)")
+    p_min: float = option(
+        0.1, "EXP4.P's floor: every candidate is queried with probability >= p_min/|U_s|, every arm drawn >= p_min/N")
+    advice: str = option(
+        "all", '"all": every arm scores U_s each query (EXP4.P, unbiased; all their CT is ALBL\'s); '
+        '"drawn": only the drawn arm runs (q_t(x) misses the others\' agreement)')
 
     def __post_init__(self) -> None:
         if not self.arms:
             self.arms = default_arms()
         require(len(self.arms) >= 2, "arms", sorted(self.arms), "at least two motivators for the bandit to choose")
         for name, node in self.arms.items():
-            require(isinstance(name, str) and ARM_NAME.fullmatch(name) is not None, "arms", name,
-                    "arm names of lower-case letters, digits and _, starting with a letter")
+            require(isinstance(name, str) and ARM_NAME.fullmatch(name) is not None and name != FLOOR, "arms", name,
+                    f"arm names of lower-case letters, digits and _, starting with a letter, other than {FLOOR}")
             require(isinstance(node, dict) and isinstance(node.get("_target_"), str), f"arms.{name}", node,
                     "a motivator node with _target_ and its options")
         require(self.query_time > 0, "query_time", self.query_time, "a query time t > 0 in seconds, or inf")
-        k = len(self.arms)
-        require(0 < self.p_min <= 1 / k, "p_min", self.p_min, f"a probability in (0, 1/K] = (0, {1 / k:.4g}]")
-        require(math.isfinite(self.learning_rate) and self.learning_rate >= 0, "learning_rate",
-                self.learning_rate, "a finite η >= 0")
-        require(self.arm_cost in ARM_COSTS, "arm_cost", self.arm_cost, f"one of {', '.join(ARM_COSTS)}")
-        require(math.isfinite(self.flops_per_second) and self.flops_per_second > 0, "flops_per_second",
-                self.flops_per_second, "a positive, finite FLOP rate")
+        require(0 < self.p_min <= 1, "p_min", self.p_min, "a probability in (0, 1]")
+        require(self.advice in ADVICE, "advice", self.advice, f"one of {', '.join(ADVICE)}")

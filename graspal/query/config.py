@@ -18,6 +18,9 @@ class QueryConfig:
     mode: str = option(
         "auto", '"pool" (Takahashi et al. 2018 §IV-D: U is the labelled pool), "live" (the robot runs each x*), '
         '"auto": live when the backend is a live robot, else pool')
+    test_set: str = option(
+        "test", 'the novel objects the curve is measured on: "test" (sealed: the curves a report states) or "val" '
+        '(validation objects: for choosing a recipe or option)')
     budget: int = option(1000, '|L| at which the episode ends (Takahashi et al. 2018 §IV-D: "until |L| = 1000")')
     initial_positive: int = option(
         5, "samples with γ = 1 drawn at random into the initial L (Takahashi et al. 2018 §IV-D: 5)")
@@ -41,6 +44,7 @@ class QueryConfig:
 
     def __post_init__(self) -> None:
         require(self.mode in ("auto", "pool", "live"), "mode", self.mode, "auto, pool or live")
+        require(self.test_set in ("test", "val"), "test_set", self.test_set, "test or val")
         for key in ("initial_positive", "initial_negative", "subset_size", "evaluation_size", "batch_size",
                     "lookahead_steps", "minibatch"):
             value = getattr(self, key)

@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from graspal import artifacts
-from graspal.artifacts import CURVE, METRICS, NOVEL_OBJECTS, ArtifactError, ObjectRow
+from graspal.artifacts import CURVE, METRICS, NOVEL_OBJECTS, OBJECT_TABLES, ArtifactError, ObjectRow
 from graspal.errors import InputError
 from graspal.evaluation.curves import SECONDS, LearningCurve
 from graspal.rundir import RunDir, StageRecord
@@ -36,6 +36,7 @@ class Job:
     seed: int | None
     task_name: str = ""  # the run's task_name and tags, as its manifest records them
     tags: tuple[str, ...] = ()
+    torch_threads: int = 0  # the stage's torch thread count, as its manifest records it (0: not recorded)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -55,9 +56,10 @@ class TrainRun:
     job: Job
     epoch: np.ndarray  # (E,) int
     val_accuracy: np.ndarray  # (E,) float: accuracy on the held-out training-object trials, per sample
-    novel_objects: tuple[ObjectRow, ...] | None
+    novel_objects: tuple[ObjectRow, ...] | None  # the sealed test objects' Table I
     scores: dict[str, tuple[float, float]] | None = None  # train/summary.json: block -> (accuracy, majority's)
     warnings: tuple[str, ...] = ()  # train/summary.json "warnings": e.g. a network that learned nothing
+    near_objects: tuple[ObjectRow, ...] | None = None  # the near twins' Table I, where the run collected them
 
 
 @dataclass(frozen=True)
@@ -141,8 +143,9 @@ def _load_train(path: Path) -> TrainRun:
     network = " ".join([summary.network, *_option_overrides(record, "train")])
     epoch, acc = artifacts.read_metrics(path / "train")
     novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
-    return TrainRun(Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags)), epoch, acc,
-                    novel, summary.scores, summary.warnings)
+    near = artifacts.read_novel_objects(path / "train", "near") if OBJECT_TABLES["near"].of_run(path).is_file() else None
+    job = Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags), record.torch_threads)
+    return TrainRun(job, epoch, acc, novel, summary.scores, summary.warnings, near)
 
 
 def _load_query(path: Path) -> QueryRun:
@@ -156,8 +159,10 @@ def _load_query(path: Path) -> QueryRun:
     except ValueError as err:
         raise ArtifactError(f"{CURVE.of_run(path)}: {err}") from None
     train = record.inputs.get("train")
-    asymptote = artifacts.read_train_summary(Path(train)).asymptote if train else None
-    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags))
+    trained = artifacts.read_train_summary(Path(train)) if train else None
+    asymptote = None if trained is None else (
+        trained.validation_asymptote if summary.test_set == "val" else trained.asymptote)
+    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags), record.torch_threads)
     return QueryRun(job, curve, asymptote, _arms(path, rows))
 
 

@@ -11,7 +11,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from graspal.artifacts import ObjectRow
-from graspal.evaluation.significance import RandomizationResult
+from graspal.evaluation.significance import RandomizationResult, wilson
 from graspal.evaluation.sweep import SettingResult, mean_std
 from graspal.report.document import Table
 
@@ -115,8 +115,10 @@ NOVEL_COLUMNS = ("network", "object", "expected", "converged_correct", "converge
                  "quiescent_attempts", "accuracy")
 
 
-def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: Csv) -> Table:
-    """001 Table I for one network: correct predictions over attempts per outcome, summed over runs."""
+def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: Csv,
+                  what: str = "the sealed test objects") -> Table:
+    """001 Table I for one network on ``what``: correct predictions over attempts per outcome, summed over runs;
+    the Total row's accuracy with Wilson's 95% interval (over the runs' trials pooled)."""
     totals: dict[str, list[int]] = {}
     expected = {o.target: o.expected for o in objects}
     for o in objects:
@@ -127,11 +129,15 @@ def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: C
     shown = []
     for name, (cc, ca, qc, qa) in totals.items():
         accuracy = (cc + qc) / (ca + qa) if ca + qa else float("nan")
-        shown.append((name, expected.get(name, ""), _fraction(cc, ca), _fraction(qc, qa),
-                      "n/a" if math.isnan(accuracy) else f"{100 * accuracy:.2f}%"))
+        shown_accuracy = "n/a" if math.isnan(accuracy) else f"{100 * accuracy:.2f}%"
+        if name == "Total" and ca + qa:
+            low, high = wilson(cc + qc, ca + qa)
+            shown_accuracy += f" (95% {100 * low:.1f}–{100 * high:.1f}%)"
+        shown.append((name, expected.get(name, ""), _fraction(cc, ca), _fraction(qc, qa), shown_accuracy))
         into.rows.append((network, name, expected.get(name, ""), cc, ca, qc, qa, accuracy))
     caption = (
-        f"{network}: correct predictions / grasp attempts per controller outcome on novel objects, "
+        f"{network}: correct predictions / grasp attempts per controller outcome on {what}, each trial decided "
+        "from its K pre-grasp frames, "
         f"summed over {runs} run(s); '-': no attempt ended in that state (Wong et al. 2016, Table I). Expected: "
         "graspable, or why the object is not (a cause a depth image shows), as the backend states it."
     )

@@ -220,8 +220,8 @@ def natural(text: str) -> list[int | str]:
 def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[TrainRun]) -> None:
     """Each network's three accuracies beside the majority class's (train/summary.json), and its warnings."""
     heads = {"heldout_training_objects": "held-out training objects, per sample",
-             "novel_objects_per_sample": "novel objects, per sample",
-             "novel_objects_per_trial": "novel objects, per trial (K summed predictions)"}
+             "novel_objects_per_sample": "sealed test objects, per sample",
+             "novel_objects_per_trial": "sealed test objects, per trial (K summed pre-grasp predictions)"}
     shown, numbers = [], Csv(("network", "runs", *(f"{k}_{m}" for k in heads for m in ("accuracy", "majority")),
                               *(f"{k}_accuracy_sd" for k in heads)))
     for net in networks:
@@ -236,7 +236,8 @@ def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[Train
     if shown:
         rep.add(Table(("network", "runs", *heads.values()), tuple(shown),
                       "Accuracy, mean (± sample sd, ddof = 1, where a network has several runs: other seeds, so "
-                      "other initial weights, held-out trials and batches) over runs at each run's best epoch; "
+                      "other initial weights, held-out trials and batches) over runs at the epoch each run's "
+                      "validation objects chose (a set apart from every set shown here); "
                       "in brackets, the accuracy of always predicting the majority class (the base rate to beat)."))
         rep.csv("accuracy.csv", numbers)
     warned = tuple(f"{r.job.network} ({rep.name(r.job.path)}): {w}" for r in train for w in r.warnings)
@@ -255,23 +256,29 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
         points.rows += [(net, int(e), len(runs), float(a)) for e, a in zip(epochs, acc)]
         if epochs.size:
             rows.append((net, str(len(runs)), str(int(epochs[-1])), f"{acc[-1]:.3f}", f"{acc.max():.3f}"))
-    rep.add(Heading("Training: held-out training-object accuracy (Wong et al. 2016, Fig. 9)"))
+    rep.add(Heading("Training: validation-object accuracy (Wong et al. 2016, Fig. 9)"))
     rep.image("val_accuracy.png", figures.validation_accuracy(series),
-              "Accuracy per sample on the training-object trials held out for validation (val_accuracy), per "
-              "epoch, mean over the runs of each network (epochs all its runs have).")
-    rep.add(Table(("network", "runs", "last epoch", "last held-out accuracy", "best held-out accuracy"), tuple(rows)))
+              "Accuracy per sample on the validation objects' pre-grasp frames (val_accuracy), the set that "
+              "chooses each run's epoch, per epoch, mean over the runs of each network (epochs all its runs have).")
+    rep.add(Table(("network", "runs", "last epoch", "last validation accuracy", "best validation accuracy"),
+                  tuple(rows)))
     rep.csv("val_accuracy.csv", points)
     _accuracy_table(rep, networks, train)
 
-    novel = Csv(NOVEL_COLUMNS)
-    tables = []
-    for net in networks:
-        runs = [r for r in train if r.job.network == net and r.novel_objects is not None]
-        if runs:
-            tables.append(novel_objects(net, len(runs), [o for r in runs for o in r.novel_objects], novel))
-    if tables:
-        rep.add(Heading("Novel objects (Wong et al. 2016, Table I)"), *tables)
-        rep.csv("novel_objects.csv", novel)
+    for attr, heading, what, file in (
+            ("novel_objects", "Sealed test objects (Wong et al. 2016, Table I)", "the sealed test objects",
+             "novel_objects.csv"),
+            ("near_objects", "Near twins of training objects, beside the sealed test objects",
+             "near twins of training objects (rescaled training meshes)", "near_twins.csv")):
+        numbers, tables = Csv(NOVEL_COLUMNS), []
+        for net in networks:
+            runs = [r for r in train if r.job.network == net and getattr(r, attr) is not None]
+            if runs:
+                tables.append(novel_objects(net, len(runs), [o for r in runs for o in getattr(r, attr)], numbers,
+                                            what))
+        if tables:
+            rep.add(Heading(heading), *tables)
+            rep.csv(file, numbers)
 
 
 def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[float] = (30.0, 1.0), *,
@@ -311,11 +318,13 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
 
     jobs = [r.job for r in (*sweep.query, *sweep.train)]
     tasks, tags = sorted({j.task_name for j in jobs if j.task_name}), sorted({t for j in jobs for t in j.tags})
+    threads = sorted({j.torch_threads for j in jobs if j.torch_threads})
     rep.add(Heading(TITLE, 1), Paragraph(
         f"Written from the recorded runs alone: {len(dirs)} job dir(s), {len(sweep.query)} complete "
         f"episode(s) of {len(order)} motivator(s), {len(sweep.train)} training run(s), "
         f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
-        + (f" Tags: {', '.join(tags)}." if tags else "")))
+        + (f" Tags: {', '.join(tags)}." if tags else "")
+        + (f" Torch threads: {', '.join(map(str, threads))} (results depend on the count)." if threads else "")))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
         _query_sections(rep, episodes, chosen, test)

@@ -19,7 +19,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -31,7 +31,7 @@ from graspal.progress import progress
 from graspal.recording import PLANNED, ShardWriter, scan
 from graspal.errors import ConfigError, require
 from graspal.stage import Stage, StageContext
-from graspal.trial import trial_seed
+from graspal.trial import NOVEL_SPLITS, trial_seed
 
 log = logging.getLogger(__name__)
 
@@ -41,21 +41,30 @@ class CollectConfig:
     """collect: run trials on the backend and record them to MCAP (Wong et al. 2016 §II-C, Takahashi et al. 2018 §IV-C)."""
 
     trials: int = option(60, "N trials in all (training scenes and novel-object scenes)")
-    test_fraction: float = option(
-        0.25, "share of the N trials set on novel test objects (Takahashi et al. 2018: 127 of 512)")
+    novel_fraction: float = option(
+        0.25, "share of the N trials set on novel objects (Takahashi et al. 2018: 127 of 512), taken in turn by "
+        "novel_splits")
+    novel_splits: list[str] = option(
+        list(NOVEL_SPLITS), 'the novel splits the novel trials rotate among: "val" (validation objects), "test" '
+        '(sealed test objects), "near" (near twins of training objects)')
     workers: int = option(
         1, "K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)")
 
     def __post_init__(self) -> None:
         require(self.trials > 0, "trials", self.trials, "a positive number of trials")
-        require(0.0 <= self.test_fraction < 1.0, "test_fraction", self.test_fraction, "a fraction in [0, 1)")
+        require(0.0 <= self.novel_fraction < 1.0, "novel_fraction", self.novel_fraction, "a fraction in [0, 1)")
+        require(bool(self.novel_splits) and set(self.novel_splits) <= set(NOVEL_SPLITS)
+                and len(set(self.novel_splits)) == len(self.novel_splits), "novel_splits", self.novel_splits,
+                f"distinct names among {', '.join(NOVEL_SPLITS)}")
         require(self.workers >= 0, "workers", self.workers, "a number of workers, or 0 for one per core")
 
 
-def trial_split(trial_id: int, test_fraction: float) -> str:
-    """Novel-object test trials spread evenly among the ids: ``test`` when ⌊(i+1)f⌋ > ⌊if⌋."""
-    f = test_fraction
-    return "test" if int((trial_id + 1) * f) > int(trial_id * f) else "train"
+def trial_split(trial_id: int, novel_fraction: float, novel_splits: Sequence[str] = NOVEL_SPLITS) -> str:
+    """Novel-object trials spread evenly among the ids, trial i novel when ⌊(i+1)f⌋ > ⌊if⌋; the n-th novel
+    trial (n = ⌊if⌋) goes to ``novel_splits[n mod len]``, so each novel split gets an equal share."""
+    f = novel_fraction
+    novel = int(trial_id * f)
+    return novel_splits[novel % len(novel_splits)] if int((trial_id + 1) * f) > novel else "train"
 
 
 @dataclass(frozen=True)
@@ -85,7 +94,7 @@ def run_worker(plan: WorkerPlan, done: Any) -> int:
         try:
             for trial_id in todo:
                 seed = trial_seed(int(cfg.seed), trial_id)
-                backend.new_scene(seed, trial_split(trial_id, settings.test_fraction))
+                backend.new_scene(seed, trial_split(trial_id, settings.novel_fraction, settings.novel_splits))
                 goal = backend.sample_goal(np.random.default_rng(seed))
                 trial = backend.execute(goal, controller, trial_id)
                 shard.write(trial)

@@ -1,8 +1,10 @@
 """label: re-derive every trial's γ from its φ, φ̇ traces with the controller's ε1, ε2 (000 eq. 1),
-then build the dataset: training-object samples and novel-object test samples kept apart."""
+then build the dataset, one file per split: training-object samples drawn from the whole trial, and for
+each set of novel objects (validation, sealed test, near twins) every trial's pre-grasp frames."""
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from itertools import chain
 from collections.abc import Iterable, Iterator
@@ -13,26 +15,27 @@ import numpy as np
 from graspal import artifacts
 from graspal.control.relabel import relabel
 from graspal.errors import InputError
-from graspal.labelling import build_dataset
+from graspal.labelling import Dataset, build_dataset
 from graspal.options import option
 from graspal.recording import read_trials
 from graspal.errors import require
 from graspal.stage import Stage, StageContext
-from graspal.trial import Camera, Trial
+from graspal.trial import NOVEL_SPLITS, SPLIT_NAMES, Camera, Trial
 
 
 @dataclass
 class LabelConfig:
     """label: re-derive γ from the traces (Takahashi et al. 2018 eq. 1, the controller's ε1, ε2) and build the dataset."""
 
-    train_frames: int = option(20, "frames kept per training trial (Takahashi et al. 2018 §IV-C: 20)")
-    test_frames: int = option(10, "frames kept per novel-object test trial (Takahashi et al. 2018 §IV-C: 10)")
+    train_frames: int = option(
+        20, "frames kept per training trial (Takahashi et al. 2018 §IV-C: 20); a novel-object trial keeps its "
+        "pre-grasp frames (the backend's pregrasp_frames)")
 
     def __post_init__(self) -> None:
         require(self.train_frames > 0, "train_frames", self.train_frames, "a positive number of frames")
-        require(self.test_frames > 0, "test_frames", self.test_frames, "a positive number of frames")
 
 
+REQUIRED = ("train",)  # the pool; the train stage asks for the validation and test objects it reads
 CAMERAS_NOTED = 8  # trials whose head camera the label stage records (cameras.json)
 
 
@@ -61,24 +64,34 @@ class Label(Stage):
         trials = chain.from_iterable(read_trials(f) for f in artifacts.read_sources(ctx.inputs["collect"]))
         dataset = build_dataset(
             noting_cameras(trials, cameras),
-            {"train": settings.train_frames, "test": settings.test_frames},
+            {"train": settings.train_frames},
             np.random.default_rng([int(ctx.cfg.seed), 1]),
             outcome=lambda trial: relabel(trial, eps1, eps2, settle_s),
+            pregrasp_splits=NOVEL_SPLITS,
         )
-        for split in artifacts.SAMPLES:
-            if split not in dataset.samples or len(dataset.samples[split]) == 0:
-                raise InputError(f"label: no labelled {split} trials in {ctx.inputs['collect']}; collect more trials")
-            artifacts.write_samples(ctx.out, split, dataset.samples[split])
+        for split in REQUIRED:
+            if len(dataset.samples[split]) == 0:
+                raise InputError(f"label: no labelled {split} trials ({SPLIT_NAMES[split]}) in "
+                                 f"{ctx.inputs['collect']}; collect more trials (collect.novel_splits names the "
+                                 f"novel ones){_excluded_why(dataset, split)}")
+        for split, samples in dataset.samples.items():
+            if len(samples):
+                artifacts.write_samples(ctx.out, split, samples)
         notes = artifacts.read_objects(ctx.inputs["collect"])
         if notes is not None:  # the designer's expectation per target, for the train stage's novel-object table
             artifacts.write_objects(ctx.out, notes)
         artifacts.write_balance(ctx.out, dataset.balance())
         artifacts.write_cameras(ctx.out, cameras)
-        train, test = dataset.samples["train"], dataset.samples["test"]
+        present = {split: s for split, s in dataset.samples.items() if len(s)}
         return {
-            "train_samples": len(train),
-            "test_samples": len(test),
-            "train_positive_rate": round(float(train.y.mean()), 4),
-            "test_positive_rate": round(float(test.y.mean()), 4),
+            **{f"{split}_samples": len(s) for split, s in present.items()},
+            **{f"{split}_positive_rate": round(float(s.y.mean()), 4) for split, s in present.items()},
             "excluded_trials": len(dataset.excluded),
         }
+
+
+def _excluded_why(dataset: Dataset, split: str) -> str:
+    """"; N were left out: <reasons>" for ``split``'s excluded trials, or ""."""
+    reasons = Counter(e.reason for e in dataset.excluded if e.split == split)
+    return f"; {sum(reasons.values())} were left out: " + ", ".join(f"{n} × {r}" for r, n in reasons.items()) \
+        if reasons else ""

@@ -1,5 +1,6 @@
 """query: one active-learning episode (000 §IV-D) — the chosen motivator picks x*, its label is revealed,
-the network is updated, and the novel-object test accuracy is recorded after every query."""
+the network is updated, and the novel-object test accuracy is recorded after every query: on the sealed test
+objects' pre-grasp frames, or the validation objects' (``query.test_set=val``) when choosing a recipe."""
 
 from __future__ import annotations
 
@@ -55,7 +56,7 @@ class Query(Stage):
         from graspal.training.inputs import probe_check
 
         settings: QueryConfig = ctx.settings
-        train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", "test"))
+        train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", settings.test_set))
         seed = int(ctx.cfg.seed)
         network = ctx.plugin("network", seed=seed).to(ctx.fabric.device)
         probe_check(network, ctx.inputs["label"])
@@ -100,6 +101,7 @@ class Query(Stage):
             "torch_threads": torch.get_num_threads(),
             "device": str(ctx.fabric.device),
             "mode": "live" if live else "pool",
+            "test_set": settings.test_set,
         }
         artifacts.write_query_summary(ctx.out, summary)
         (ctx.out / "curve.png").write_bytes(episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))

@@ -1,13 +1,16 @@
 """train: fit the chosen network to the whole labelled training set (001 §II-D, Lightning), then test it.
 
-Three accuracies, each beside its base rate (the fraction γ = 1 and the accuracy of always predicting
-the majority class):
+The epoch is chosen on the validation objects (split ``val``: novel objects of their own family), the
+set every choice rests on; no figure below is of the set that chose it. Each accuracy stands beside its
+base rate (the fraction γ = 1 and the accuracy of always predicting the majority class):
 
-- held-out training-object accuracy: per sample, on the training trials held out for validation, at
-  the best epoch (001 Fig. 9's validation accuracy);
-- novel-object accuracy per sample: every test frame alone; 000 §V calls it the asymptote of the
-  learning curves (kept as ``asymptote`` in summary.json, which the report reads);
-- novel-object accuracy per trial: 001 Table I, K summed predictions per trial (001 §III).
+- held-out training-object accuracy: per sample, on the training trials held out, at the epoch the
+  validation objects chose (001 Fig. 9);
+- validation-object accuracy per sample and per trial (``validation_objects_*``): for choosing;
+- sealed test-object accuracy per sample (``novel_objects_per_sample``: every pre-grasp frame alone;
+  000 §V calls it the asymptote of the learning curves, kept as ``asymptote``, which the report reads)
+  and per trial (``novel_objects_per_trial``: 001 Table I, the K pre-grasp frames' summed predictions);
+- the near twins' accuracy per trial (``near_objects_per_trial``), where the collection has them.
 
 Where a network predicts one class for everything or is no better than the base rate (normalised error
 ≥ 0.9), ``warnings`` in summary.json and in the headline say so, as do input-scaling problems.
@@ -20,10 +23,14 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+import numpy as np
+
 from graspal import artifacts
+from graspal.errors import require
 from graspal.samples import Samples
 from graspal.stage import Stage, StageContext
 from graspal.training.config import TrainConfig
+from graspal.trial import NOVEL_SPLITS
 
 
 class Train(Stage):
@@ -53,31 +60,49 @@ class Train(Stage):
 
         settings: TrainConfig = ctx.settings
         seed = int(ctx.cfg.seed)
-        labelled = first_trials(artifacts.read_samples(ctx.inputs["label"], "train"), settings.trials)
-        test = artifacts.read_samples(ctx.inputs["label"], "test")
-        train, val = split_by_trial(labelled, settings.val_fraction, seed)
+        label = ctx.inputs["label"]
+        labelled = first_trials(artifacts.read_samples(label, "train"), settings.trials)
+        novel = {split: artifacts.read_samples(label, split) for split in NOVEL_SPLITS
+                 if split != "near" or artifacts.SAMPLES[split].at(label).is_file()}
+        k = settings.predictions_per_trial
+        for split, samples in novel.items():
+            fewest = int(np.bincount(np.unique(samples.trial, return_inverse=True)[1]).min())
+            require(fewest >= k, "train.predictions_per_trial", k,
+                    f"at most the {fewest} pre-grasp frames each trial of {artifacts.SAMPLES[split].at(label)} "
+                    f"holds (the backend's pregrasp_frames)")
+        train, heldout = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
-        probe_check(network, ctx.inputs["label"])
+        probe_check(network, label)
         inputs, warnings = input_check(network, train)
-        result = fit(network, train, val, settings, ctx.out, seed, trainer=trainer_factory(ctx.cfg.trainer),
+        result = fit(network, train, novel["val"], settings, ctx.out, seed, trainer=trainer_factory(ctx.cfg.trainer),
                      loggers=ctx.fabric.loggers, callbacks=build_callbacks(ctx.cfg.get("callbacks")))
         load_weights(network, result.best_checkpoint)
+        expected = artifacts.read_objects(label)
 
         def scores(samples: Samples) -> Scores:
             return Scores.of(samples.y, probabilities(network, samples, settings.eval_batch_size).argmax(1).numpy())
 
+        def per_trial(split: str) -> Scores:
+            trials = predict_trials(network, novel[split], k, settings.eval_batch_size)
+            return write_novel_objects(trials, ctx.out, expected, split)
+
         scored = {
-            "heldout_training_objects": scores(subsample_frames(val, settings.subsample)),  # those fit validated on
-            "novel_objects_per_sample": scores(test),
-            "novel_objects_per_trial": write_novel_objects(
-                predict_trials(network, test, settings.predictions_per_trial, settings.eval_batch_size), ctx.out,
-                artifacts.read_objects(ctx.inputs["label"])),
+            "heldout_training_objects": scores(subsample_frames(heldout, settings.subsample)),
+            "validation_objects_per_sample": scores(novel["val"]),
+            "validation_objects_per_trial": per_trial("val"),
+            "novel_objects_per_sample": scores(novel["test"]),
+            "novel_objects_per_trial": per_trial("test"),
+            **({"near_objects_per_trial": per_trial("near")} if "near" in novel else {}),
         }
         names = {"heldout_training_objects": "held-out training objects, per sample",
-                 "novel_objects_per_sample": "novel objects, per sample",
-                 "novel_objects_per_trial": f"novel objects, per trial (K = {settings.predictions_per_trial})"}
+                 "validation_objects_per_sample": "validation objects, per sample",
+                 "validation_objects_per_trial": f"validation objects, per trial (K = {k})",
+                 "novel_objects_per_sample": "sealed test objects, per sample",
+                 "novel_objects_per_trial": f"sealed test objects, per trial (K = {k})",
+                 "near_objects_per_trial": f"near twins of training objects, per trial (K = {k})"}
         warnings = [w for key, s in scored.items() if (w := learned_nothing(names[key], s))] + warnings
-        heldout, sample, trial = scored.values()
+        heldout, sample, trial = (scored[key] for key in artifacts.TRAIN_SCORES)
+        validation = scored["validation_objects_per_trial"]
         summary = {
             "network": ctx.option("network") + ("+probes" if getattr(network, "probes", None) is not None else ""),
             "network_target": ctx.cfg.network._target_,
@@ -98,5 +123,8 @@ class Train(Stage):
             "novel_majority_accuracy_per_trial": trial.majority_accuracy,
             "novel_gamma1_fraction_per_trial": trial.base_rate,
             "novel_normalised_error_per_trial": trial.normalised_error,
+            "validation_object_accuracy_per_trial": validation.accuracy,
+            "validation_normalised_error_per_trial": validation.normalised_error,
+            **({"near_object_accuracy_per_trial": scored["near_objects_per_trial"].accuracy} if "near" in novel else {}),
             "warnings": warnings,
         }

@@ -1,4 +1,5 @@
-"""`graspal evaluate TRAINED NOVEL`: a trained network on another run's novel-object trials (001 Table I).
+"""`graspal evaluate TRAINED NOVEL`: a trained network on another run's novel-object trials (001 Table I),
+decided from each trial's K pre-grasp frames; ``--split`` picks the set (the sealed test objects by default).
 
 A run's own novel-object test is small (the main job's: 75 trials, of which 15–30 converge), so its
 normalised error moves by about 0.06 with each trial it gets wrong. This scores the network a run
@@ -14,7 +15,8 @@ from pathlib import Path
 
 from graspal import artifacts
 from graspal.errors import InputError
-from graspal.training.evaluate import Scores, wilson, write_novel_objects
+from graspal.training.evaluate import Scores, write_novel_objects
+from graspal.trial import NOVEL_SPLITS, SPLIT_NAMES
 
 CHECKPOINT = "best.ckpt"  # the train stage's best epoch, as its own novel-object test uses
 
@@ -28,13 +30,13 @@ def checkpoint_of(trained: Path) -> Path:
                      "train/ directory or a checkpoint file")
 
 
-def label_dir_of(novel: Path) -> Path:
-    """The label stage's directory of ``novel``: the directory itself or a run's label/."""
+def label_dir_of(novel: Path, split: str) -> Path:
+    """The label stage's directory of ``novel`` holding ``split``'s samples: the directory itself or a run's label/."""
     for path in (novel, novel / "label"):
-        if artifacts.SAMPLES["test"].at(path).is_file():
+        if artifacts.SAMPLES[split].at(path).is_file():
             return path
-    raise InputError(f"{novel}: no {artifacts.SAMPLES['test'].name}; expected a run directory with a finished label "
-                     "stage, or its label/")
+    raise InputError(f"{novel}: no {artifacts.SAMPLES[split].name}; expected a run directory with a finished label "
+                     f"stage that collected split {split!r}, or its label/")
 
 
 def main(argv: list[str]) -> int:
@@ -42,7 +44,10 @@ def main(argv: list[str]) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("trained", type=Path, help="a run with a finished train stage (or its best.ckpt)")
     parser.add_argument("novel", type=Path, help="a run with a finished label stage: its novel-object trials")
-    parser.add_argument("-k", type=int, default=5, help="frames whose summed predictions decide a trial (001: 5)")
+    parser.add_argument("-k", type=int, default=5,
+                        help="pre-grasp frames whose summed predictions decide a trial (Wong et al. 2016: 5)")
+    parser.add_argument("--split", choices=NOVEL_SPLITS, default="test",
+                        help="the novel objects to score: test (sealed), val (validation) or near (near twins)")
     parser.add_argument("--out", type=Path, help="where to write (default TRAINED/evaluate)")
     args = parser.parse_args(argv)
     if args.k < 1:
@@ -51,29 +56,29 @@ def main(argv: list[str]) -> int:
     from graspal.training.inputs import probe_check
     from graspal.training.predict import predict_trials, probabilities
 
-    checkpoint, label = checkpoint_of(args.trained), label_dir_of(args.novel)
+    checkpoint, label = checkpoint_of(args.trained), label_dir_of(args.novel, args.split)
     network = network_from_checkpoint(checkpoint)
     probe_check(network, label)
-    test = artifacts.read_samples(label, "test")
+    test = artifacts.read_samples(label, args.split)
     out = args.out or (args.trained if args.trained.is_dir() else args.trained.parent) / "evaluate"
     out.mkdir(parents=True, exist_ok=True)
     per_sample = Scores.of(test.y, probabilities(network, test).argmax(1).numpy())
-    per_trial = write_novel_objects(predict_trials(network, test, args.k), out, artifacts.read_objects(label))
-    low, high = wilson(round(per_trial.accuracy * per_trial.n), per_trial.n)
+    per_trial = write_novel_objects(predict_trials(network, test, args.k), out, artifacts.read_objects(label), args.split)
+    low, high = per_trial.accuracy_95
     floor = min(per_trial.base_rate, 1 - per_trial.base_rate)
-    summary = {"checkpoint": str(checkpoint), "novel": str(label), "predictions_per_trial": args.k,
+    summary = {"checkpoint": str(checkpoint), "novel": str(label), "split": args.split, "predictions_per_trial": args.k,
                "novel_objects_per_sample": dataclasses.asdict(per_sample),
                "novel_objects_per_trial": dataclasses.asdict(per_trial),
                "per_trial_accuracy_95": [low, high],
                "per_trial_normalised_error_95": [(1 - high) / floor, (1 - low) / floor] if floor else None}
     artifacts.write_json(out / "evaluate.json", summary)
-    print(f"{checkpoint} on the novel-object trials of {label}:")
+    print(f"{checkpoint} on the {SPLIT_NAMES[args.split]} of {label}:")
     print(f"  per sample: accuracy {per_sample.accuracy:.3f} over {per_sample.n} frames "
           f"(always the majority: {per_sample.majority_accuracy:.3f})")
     print(f"  per trial (K = {args.k}): accuracy {per_trial.accuracy:.3f}, 95% [{low:.3f}, {high:.3f}], over "
           f"{per_trial.n} trials, p(γ = 1) = {per_trial.base_rate:.3f}; normalised error "
           f"{per_trial.normalised_error:.2f}" + (f", 95% [{(1 - high) / floor:.2f}, {(1 - low) / floor:.2f}]"
                                                 if floor else ""))
-    print(f"  table: {out / 'novel_objects.md'}; numbers: {out / 'evaluate.json'}")
+    print(f"  table: {artifacts.OBJECT_TABLES[args.split].at(out).with_suffix('.md')}; numbers: {out / 'evaluate.json'}")
     return 0
 

@@ -46,14 +46,17 @@ class TrainConfig:
     trials: Optional[int] = option(None, "use the first N labelled training-object trials (by id); null: all of them")
     subsample: float = option(
         1.0, "fraction of each trial's frames kept, evenly spaced in time (Wong et al. 2016 §II-C: 0.25)")
-    val_fraction: float = option(0.2, "share of training trials the stage holds out for validation (split_by_trial)")
-    predictions_per_trial: int = option(5, "K frames whose summed predictions decide a trial (Wong et al. 2016 §III)")
+    val_fraction: float = option(
+        0.2, "share of training trials held out (split_by_trial), scored at the epoch the validation objects chose")
+    predictions_per_trial: int = option(
+        5, "K pre-grasp frames whose summed predictions decide a trial (Wong et al. 2016 §III)")
     eval_batch_size: int = option(256, "forward batch size for validation and prediction")
     class_balance: bool = option(False, "weight the cross-entropy by inverse class frequency of the training set")
     mirror: bool = option(
         False, "mirror each training image left to right with probability 1/2 (a robot symmetric about the "
         "camera's vertical plane, whose goals mirror too: the mirrored scene has the same γ)")
-    patience: int = option(0, "stop after this many epochs without a better held-out accuracy; 0: train every epoch")
+    patience: int = option(
+        0, "stop after this many epochs without a better validation-object accuracy; 0: train every epoch")
     checkpoint_every: int = option(
         10, "last.ckpt every this many epochs (and at the last); best.ckpt on each improvement")
 

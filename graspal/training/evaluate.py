@@ -9,17 +9,10 @@ from typing import Mapping
 
 import numpy as np
 
-from graspal.artifacts import ObjectRow, write_novel_objects as write_table, write_text
+from graspal.artifacts import OBJECT_TABLES, ObjectRow, write_novel_objects as write_table, write_text
+from graspal.evaluation.significance import wilson
 from graspal.training.predict import TrialPredictions
-
-
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson's score interval for a proportion of ``successes`` in ``n`` (z = 1.96: 95%)."""
-    if n <= 0:
-        raise ValueError(f"wilson: n={n}; expected a positive number of trials")
-    p, z2 = successes / n, z * z
-    centre, half = (p + z2 / (2 * n)) / (1 + z2 / n), z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+from graspal.trial import SPLIT_NAMES
 
 
 @dataclass(frozen=True)
@@ -34,6 +27,7 @@ class Scores:
     majority_accuracy: float  # max(p, 1 − p): the accuracy of always predicting the more frequent γ
     predicted_gamma1: float  # fraction of predictions that are γ = 1 (0 or 1: one class for everything)
     normalised_error: float  # (1 − accuracy) / min(p, 1 − p): 1 = no better than always guessing the majority
+    accuracy_95: tuple[float, float]  # Wilson's 95% interval for the accuracy
 
     @classmethod
     def of(cls, y: np.ndarray, predicted: np.ndarray) -> "Scores":
@@ -57,6 +51,7 @@ class Scores:
             majority_accuracy=max(p, 1.0 - p),
             predicted_gamma1=float((predicted == 1).mean()),
             normalised_error=error / floor if floor > 0 else float("nan"),
+            accuracy_95=wilson(int(correct.sum()), int(y.size)),
         )
 
 
@@ -94,9 +89,10 @@ def _fraction(correct: int, attempts: int) -> str:
     return f"{correct}/{attempts}" if attempts else "–"
 
 
-def novel_objects_markdown(rows: list[ObjectRow], scores: Scores) -> str:
-    """001 Table I as Markdown, then the overall, per-class and base-rate-normalised scores."""
-    lines = ["| Target | Expected | γ = 1 | γ = 0 | Accuracy |", "|---|---|---|---|---|"]
+def novel_objects_markdown(rows: list[ObjectRow], scores: Scores, split: str = "test") -> str:
+    """001 Table I of ``split``'s objects as Markdown, then the overall, per-class and base-rate-normalised scores."""
+    lines = [f"Trials on the {SPLIT_NAMES[split]} (split `{split}`).", "",
+             "| Target | Expected | γ = 1 | γ = 0 | Accuracy |", "|---|---|---|---|---|"]
     for r in rows:
         name = f"**{r.target}**" if r.target == "Total" else r.target
         lines.append(f"| {name} | {r.expected} | {_fraction(r.correct_gamma1, r.attempts_gamma1)} | "
@@ -104,24 +100,28 @@ def novel_objects_markdown(rows: list[ObjectRow], scores: Scores) -> str:
     lines += [
         "",
         "Each fraction: trials predicted correctly / trials that ended in that terminal state γ "
-        "(decided from the sum of K frame predictions, Wong et al. 2016, §III); – : no such trials. Expected: "
+        "(decided from the sum of the predictions on its K pre-grasp frames, Wong et al. 2016, §III); – : no such "
+        "trials. Expected: "
         "what the object set's designer expects, and why an object is not graspable (the label always comes from physics).",
         "",
         f"- trials: {scores.n}",
-        f"- accuracy: {scores.accuracy:.4f}",
+        f"- accuracy: {scores.accuracy:.4f} (95% {scores.accuracy_95[0]:.4f}–{scores.accuracy_95[1]:.4f}, Wilson)",
         f"- accuracy on γ = 1: {scores.accuracy_gamma1:.4f}; on γ = 0: {scores.accuracy_gamma0:.4f}",
         f"- base rate p(γ = 1): {scores.base_rate:.4f}; always predicting the majority class: "
-        f"{scores.majority_accuracy:.4f}; error / min(p, 1 − p): {scores.normalised_error:.4f}",
+        f"{scores.majority_accuracy:.4f}; normalised error (1 − accuracy) / min(p, 1 − p), 1 for no better than "
+        f"the majority class: {scores.normalised_error:.4f}",
     ]
-    warning = learned_nothing("novel objects, per trial", scores)
+    warning = learned_nothing(f"{SPLIT_NAMES[split]}, per trial", scores)
     if warning:
         lines += ["", f"**Warning:** {warning}."]
     return "\n".join(lines) + "\n"
 
 
-def write_novel_objects(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None) -> Scores:
-    """Write ``novel_objects.md`` and the table's CSV into ``out_dir``; return the trial-level scores."""
+def write_novel_objects(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None,
+                        split: str = "test") -> Scores:
+    """Write the table of ``split``'s objects (``novel_objects.md`` for the sealed test objects, else
+    ``<split>_objects.md``) and its CSV into ``out_dir``; return the trial-level scores."""
     rows, scores = object_table(trials, expected), Scores.of(trials.y, trials.predicted)
-    write_text(Path(out_dir) / "novel_objects.md", novel_objects_markdown(rows, scores))
-    write_table(out_dir, rows)
+    write_text(OBJECT_TABLES[split].at(out_dir).with_suffix(".md"), novel_objects_markdown(rows, scores, split))
+    write_table(out_dir, rows, split)
     return scores

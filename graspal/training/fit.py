@@ -4,18 +4,19 @@
 
 - ``checkpoint.json``: the run record (network class, resolved config, signature, train config, seed,
   data fingerprints), written before training so it stands beside every checkpoint;
-- ``best.ckpt``: the weights of the epoch with the highest held-out accuracy (earliest on ties), written
+- ``best.ckpt``: the weights of the epoch with the highest accuracy on ``val`` (earliest on ties), written
   when an epoch improves on it (weights and record only); ``last.ckpt``: the whole training state, every
   ``checkpoint_every`` epochs and after the last epoch; each holds the run record and the history;
 - ``epochs.csv`` (artifacts.METRICS: ``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1;
-  ``val_*``: the held-out training-object trials, per sample), written with each ``last.ckpt``, and
+  ``val_*``: the set ``val`` the epoch is chosen on, per sample: the train stage's validation objects),
+  written with each ``last.ckpt``, and
   ``val_accuracy.png``.
 
 The Trainer is built from ``trainer`` (the user's options, graspal.training.trainer) with the run's
 ``loggers``, which receive the same rows (epoch counted from 1) and the losses every ``log_every_n_steps``.
 
-Early stopping (``patience`` > 0) ends training after ``patience`` epochs without a better held-out
-accuracy. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
+Early stopping (``patience`` > 0) ends training after ``patience`` epochs without a better accuracy on
+``val``. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
 config (``max_epochs`` may grow; a run that stopped early stays stopped); the resumed run's weights equal
 the uninterrupted run's on the CPU, because shuffling and dropout draw from (seed, epoch) and the epochs
 after ``last.ckpt`` are trained again. A directory holding another run is refused.
@@ -66,17 +67,17 @@ class FitResult:
     last_checkpoint: Path
     history: list[dict]  # one row per epoch, as epochs.csv
     best_epoch: int  # epoch (from 1) of best_checkpoint
-    best_heldout_accuracy: float  # its accuracy on the held-out training-object trials, per sample
+    best_val_accuracy: float  # its accuracy on ``val``, per sample
     epochs_trained: int  # epochs in history: ``max_epochs``, or fewer when early stopping ended the run
     stopped_early: bool
     train_size: int  # training samples after subsampling
-    val_size: int  # held-out samples after subsampling
+    val_size: int  # ``val`` samples after subsampling
     seconds: float  # wall time of this call
 
     def summary(self) -> dict:
-        """JSON-ready digest for the stage's summary.json (the held-out accuracy goes beside its base rate there)."""
+        """JSON-ready digest for the stage's summary.json (the accuracy goes beside its base rate there)."""
         out = dataclasses.asdict(self)
-        out.pop("history"), out.pop("best_heldout_accuracy")
+        out.pop("history"), out.pop("best_val_accuracy")
         return {k: str(v) if isinstance(v, Path) else v for k, v in out.items()}
 
 
@@ -123,7 +124,7 @@ class Epochs(L.Callback):
             trainer.save_checkpoint(self.out_dir / "last.ckpt")
             write_metrics(self.out_dir, history)
         self.bar.update(len(history) - self.bar.n)
-        show(self.bar, heldout_acc=float(row["val_accuracy"]))
+        show(self.bar, val_acc=float(row["val_accuracy"]))
 
 
 def fingerprint(samples: Samples) -> str:
@@ -176,7 +177,7 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
     start = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    # 001 §II-C subsamples the images before they are split, so the held-out trials keep the same share.
+    # 001 §II-C subsamples the images before they are split, so the validation trials keep the same share.
     train, val = subsample_frames(train, config.subsample), subsample_frames(val, config.subsample)
     if len(val) == 0:
         raise InputError("fit: the validation set is empty")
@@ -205,7 +206,7 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         last_checkpoint=last,
         history=history,
         best_epoch=int(top["epoch"]),
-        best_heldout_accuracy=float(top["val_accuracy"]),
+        best_val_accuracy=float(top["val_accuracy"]),
         epochs_trained=len(history),
         stopped_early=len(history) < epochs,
         train_size=len(train),

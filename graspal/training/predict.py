@@ -54,7 +54,7 @@ class TrialPredictions:
 
 
 def first_frames(samples: Samples, k: int) -> dict[int, np.ndarray]:
-    """Rows of the first ``k`` frames in time of each trial (all when it has fewer)."""
+    """Rows of the first ``k`` frames in time of each trial (all when it has fewer), in row order on ties."""
     out = {}
     for trial in np.unique(samples.trial):
         rows = np.flatnonzero(samples.trial == trial)
@@ -65,7 +65,10 @@ def first_frames(samples: Samples, k: int) -> dict[int, np.ndarray]:
 def predict_trials(network: nn.Module, samples: Samples, k: int = 5, batch_size: int = 256) -> TrialPredictions:
     """Decide each trial's γ from its first K frames (001 §III, K = 5: images taken before the grasp).
 
-    Every frame of a trial inherits its trial's label (001 §II-C); a trial whose frames disagree is refused.
+    A novel-object set's samples (the label stage's val, test and near) are exactly each trial's pre-grasp
+    frames: taken at the start pose, all at t = 0, before the first controller command, each a new read of
+    the sensor (graspal.control.closed_loop); so its first K are K pre-grasp frames. Every frame of a trial
+    inherits its trial's label (001 §II-C); a trial whose frames disagree is refused.
     """
     groups = first_frames(samples, k)
     for trial in groups:

@@ -5,7 +5,7 @@
 defaults:
   - wong2016
 collect:
-  trials: 90
+  trials: 150
 label:
   train_frames: 40
 trainer:

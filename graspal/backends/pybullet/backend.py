@@ -21,13 +21,13 @@ from pybullet_utils.bullet_client import BulletClient
 from graspal.backends.base import Observation, Scene
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.backends.pybullet.config import PybulletConfig
-from graspal.backends.pybullet.objects import CATALOG
+from graspal.backends.pybullet.catalog import CATALOG
 from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
 from graspal.control.base import Controller
 from graspal.control.goals import GoalSampler
 from graspal.errors import require
-from graspal.trial import Goal, SceneObject, Trial
+from graspal.trial import SPLITS, Goal, SceneObject, Trial
 
 SCENE, OBSERVATION, TRIAL = 0, 1, 2  # random streams of one seed
 
@@ -150,7 +150,7 @@ class PybulletBackend:
     def object_notes(self) -> dict[str, str]:
         """What the designer expects of each target object: "graspable" or why not (objects.CAUSES)."""
         c = self.config.scenes
-        return {name: CATALOG[name].cause or "graspable" for name in [*c.train_objects, *c.test_objects]}
+        return {name: CATALOG[name].cause or "graspable" for split in SPLITS for name in c.targets(split)}
 
     def sample_goal(self, rng: np.random.Generator) -> Goal:
         return self.goals.sample(rng)
@@ -186,7 +186,8 @@ class PybulletBackend:
         """Run ``controller`` toward ``goal`` from the current scene's snapshot; the recorded trial."""
         robot = self.rewind()
         assert self._scene is not None  # rewind() refuses to run without a scene
-        return self._scene.run(robot, controller, goal, trial_id, self.config.frame_hz, self.lost)
+        return self._scene.run(robot, controller, goal, trial_id, self.config.frame_hz, self.lost,
+                               self.config.pregrasp_frames)
 
 
 def _robot_lost(robot: PybulletRobot) -> str:

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from graspal.backends.pybullet.objects import CATALOG, DISTRACTORS, NOVEL, TRAINING
+from graspal.backends.pybullet.catalog import CATALOG, TARGETS
+from graspal.backends.pybullet.objects import DISTRACTORS
 from graspal.control.goals import GoalSampler
 from graspal.errors import require
 from graspal.options import option
+from graspal.trial import SPLITS
 
 
 @dataclass
@@ -64,13 +66,21 @@ class RobotConfig:
             require(getattr(self, key) >= 0, key, getattr(self, key), "a non-negative coefficient")
 
 
+TARGET_KEYS = {split: f"{split}_objects" for split in SPLITS}  # SceneConfig's field of each split's targets
+
+
 @dataclass
 class SceneConfig:
     """Which objects a scene holds and where they are placed (SceneSampler)."""
 
-    train_objects: list[str] = option([s.name for s in TRAINING + DISTRACTORS],
+    train_objects: list[str] = option([s.name for s in TARGETS["train"]],
                                       'targets, split "train" (the distractors too: each fails for its cause)')
-    test_objects: list[str] = option([s.name for s in NOVEL], 'novel targets, split "test"')
+    val_objects: list[str] = option([s.name for s in TARGETS["val"]],
+                                    'novel targets, split "val": the validation objects every choice rests on')
+    test_objects: list[str] = option([s.name for s in TARGETS["test"]],
+                                     'novel targets, split "test": sealed, for the figures a report states')
+    near_objects: list[str] = option([s.name for s in TARGETS["near"]],
+                                     'near-twin targets (rescaled training meshes), split "near"')
     distractors: list[str] = option([s.name for s in DISTRACTORS], "distractor objects")
     train_distractors: list[int] = option([0, 3], "[min, max] distractors per train scene")
     test_distractors: list[int] = option([0, 2], "[min, max] distractors per test scene")
@@ -81,13 +91,21 @@ class SceneConfig:
     beside_y: float = option(0.4, "\"occluding\" distractors lie beyond |y| = this (outside the hands' paths), m")
 
     def __post_init__(self) -> None:
-        for key in ("train_objects", "test_objects", "distractors"):
+        for key in (*TARGET_KEYS.values(), "distractors"):
             names = getattr(self, key)
             unknown = [n for n in names if n not in CATALOG]
             require(not unknown, key, unknown, f"names of objects in {sorted(CATALOG)}")
             require(key == "distractors" or len(names) > 0, key, names, "at least one object")
-        require(not set(self.train_objects) & set(self.test_objects), "test_objects", self.test_objects,
-                "objects disjoint from train_objects (novel objects)")
+        seen = set(self.train_objects)
+        for key in ("val_objects", "test_objects", "near_objects"):
+            shared = sorted(seen & set(getattr(self, key)))
+            require(not shared, key, shared, "objects of no other split (novel objects: never trained on)")
+            seen |= set(getattr(self, key))
+
+    def targets(self, split: str) -> list[str]:
+        """The target objects of ``split`` (one of graspal.trial.SPLITS)."""
+        require(split in TARGET_KEYS, "split", split, f"one of {', '.join(TARGET_KEYS)}")
+        return getattr(self, TARGET_KEYS[split])
         for key in ("train_distractors", "test_distractors"):
             lo_hi = getattr(self, key)
             require(len(lo_hi) == 2 and 0 <= lo_hi[0] <= lo_hi[1], key, lo_hi, "[min, max] with 0 ≤ min ≤ max")
@@ -106,6 +124,9 @@ class PybulletConfig:
     physics_hz: int = option(240, "stepSimulation rate, Hz")
     control_hz: int = option(40, "control rate (one controller step per period), Hz; divides physics_hz")
     frame_hz: float = option(10.0, "depth frames per second of simulated time (Wong et al. 2016 §II-C: 10 Hz)")
+    pregrasp_frames: int = option(
+        5, "frames each trial takes at rest before its program acts, each with its own sensor noise: the novel "
+        "trials' samples, and the K frames that decide a trial (Wong et al. 2016 §III: K = 5)")
     solver_iterations: int = option(50, "pybullet's numSolverIterations")
     settle_s: float = option(0.3, "a new scene settles at least this long before its snapshot, s")
     settle_max_s: float = option(0.3, "and on until every object is still, at most this long, s (wong2016: 2)")
@@ -125,6 +146,7 @@ class PybulletConfig:
                 f"a positive rate that divides physics_hz={self.physics_hz}")
         require(0 < self.frame_hz <= self.control_hz, "frame_hz", self.frame_hz,
                 f"a rate in (0, control_hz={self.control_hz}]")
+        require(self.pregrasp_frames > 0, "pregrasp_frames", self.pregrasp_frames, "a positive number of frames")
         require(self.solver_iterations > 0, "solver_iterations", self.solver_iterations, "a positive integer")
         require(self.settle_s >= 0, "settle_s", self.settle_s, "a non-negative number of seconds")
         require(self.settle_max_s >= self.settle_s, "settle_max_s", self.settle_max_s,

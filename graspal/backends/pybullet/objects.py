@@ -7,12 +7,14 @@ its width (narrower than the hands' closest approach), its shape (round things r
 ``graspable`` records what the designer expects and ``cause`` why an object is not graspable, for
 reports and tests; the label always comes from physics.
 
-Three disjoint sets: TRAINING (12 targets, mostly graspable), NOVEL (10 test targets, half of
-them not graspable for a cause a depth image shows, 001 §III) and DISTRACTORS (blocks, bats and
+Three disjoint hand-made sets: TRAINING (12 targets, mostly graspable), NEAR (10 novel targets, half
+of them not graspable for a cause a depth image shows, 001 §III) and DISTRACTORS (blocks, bats and
 toys put out of reach, on top of others, or where they occlude, 001 §II-C). The distractors are
 training targets too (SceneConfig.train_objects): each fails for a stated cause, so the training
-trials meet every cause of failure the novel objects have, on the target itself. No object's outcome
-hinges on mass or friction alone, which no depth image shows.
+trials meet every cause of failure the novel objects have, on the target itself. NEAR's objects are
+near twins, not novel objects: 7 of 10 rescale a training mesh (cuboids, a sphere, a jenga block), so
+they are reported beside the truly novel families of ``families.py``, never in their place. No
+object's outcome hinges on mass or friction alone, which no depth image shows.
 """
 
 from __future__ import annotations
@@ -93,7 +95,7 @@ TRAINING = (
     ObjectSpec("tray", "tray/tray_textured2.obj", (0.42, 0.42, 0.025), 0.6, False, cause="too low"),
 )
 
-NOVEL = (
+NEAR = (
     ObjectSpec("brown_box", CUBE, (0.22, 0.26, 0.24), 0.9, True, color=(0.5, 0.3, 0.1)),
     ObjectSpec("cardboard_box", CUBE, (0.34, 0.18, 0.20), 0.7, True, color=(0.8, 0.7, 0.5)),
     ObjectSpec("trash_can", "toys/cylinder.obj", (0.24, 0.24, 0.32), 0.8, True, color=(0.3, 0.3, 0.35)),
@@ -116,5 +118,3 @@ DISTRACTORS = (
     ObjectSpec("domino", CUBE, (0.05, 0.025, 0.10), 0.05, False, cause="too narrow"),
     ObjectSpec("pillar", "jenga/jenga.obj", (0.07, 0.07, 0.36), 0.3, False, cause="too narrow"),
 )
-
-CATALOG = {spec.name: spec for spec in TRAINING + NOVEL + DISTRACTORS}

@@ -1,6 +1,6 @@
 """Scenes: which objects lie where for one trial, drawn from the trial's seed (001 §II-C, §III).
 
-A scene has one target from the split's set, placed where 000's goal distribution straddles it
+A scene has one target from the split's set (SceneConfig.targets), placed where 000's goal distribution straddles it
 about half the time (in the band of goal x, near y = 0, any yaw), and distractors of three
 kinds (001 §II-C): out of reach (beyond the arms, inside the 1 m × 1 m workspace), on top of the
 target, or occluding (tall ones beside the hands' paths, hiding the floor behind them).
@@ -15,7 +15,8 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from graspal.backends.pybullet.objects import CATALOG, DATA, ObjectSpec, mesh_bounds
+from graspal.backends.pybullet.catalog import CATALOG
+from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.config import SceneConfig
 from graspal.backends.pybullet.robot import COLLIDE
 from graspal.errors import require
@@ -44,8 +45,7 @@ class SceneSampler:
 
     def sample(self, rng: np.random.Generator, split: str) -> list[Placement]:
         c = self.config
-        require(split in ("train", "test"), "split", split, '"train" or "test"')
-        targets = c.train_objects if split == "train" else c.test_objects
+        targets = c.targets(split)
         spec = CATALOG[targets[int(rng.integers(len(targets)))]]
         target = Placement(spec, np.array([rng.uniform(*c.target_x), rng.uniform(*c.target_y), 0.0]),
                            float(rng.uniform(-math.pi, math.pi)), "target")

@@ -41,12 +41,16 @@ class RosBackend:
         connect_timeout_s: float = option(5.0, "the master and the robot's topics must answer within this at start, s")
         frame_hz: float = option(
             10.0, "depth frames per second of robot time (Wong et al. 2016 §II-C: 10 Hz), plus one per state change")
+        pregrasp_frames: int = option(
+            5, "frames each trial takes at rest before its program acts (Wong et al. 2016 §III: K = 5); each is "
+            "the depth image nearest the robot's state then")
         robot: RobotConfig = option(RobotConfig, "the robot's rate, topics, URDF, joints, timeouts")
         goals: GoalSampler.Config = option(
             GoalSampler.Config, "Takahashi et al. 2018 §IV-C's goal distribution (as pybullet's)")
 
         def __post_init__(self) -> None:
             require(self.connect_timeout_s > 0, "connect_timeout_s", self.connect_timeout_s, "a positive number of seconds")
+            require(self.pregrasp_frames > 0, "pregrasp_frames", self.pregrasp_frames, "a positive number of frames")
             require(0 < self.frame_hz <= self.robot.control_hz, "frame_hz", self.frame_hz,
                     f"a rate in (0, robot.control_hz={self.robot.control_hz}]")
             require(bool(self.node_name) and "/" not in self.node_name, "node_name", self.node_name,
@@ -103,6 +107,7 @@ class RosBackend:
             raise RuntimeError("RosBackend.execute: call start(worker) and new_scene(seed, split) first")
         try:
             robot.request(REWIND)
-            return scene.run(robot, controller, goal, trial_id, self.config.frame_hz, lambda: robot.fault)
+            return scene.run(robot, controller, goal, trial_id, self.config.frame_hz, lambda: robot.fault,
+                             self.config.pregrasp_frames)
         except RosBridgeError as err:
             raise RosBridgeError(f"trial {trial_id} (seed {scene.seed}) discarded: {err}") from None

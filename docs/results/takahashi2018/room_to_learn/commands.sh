@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Room to learn on the sealed benchmark: Random's learning curve on the takahashi2018 dataset, measured on the
+# validation objects (query.test_set=val: a measurement that informs choices never reads the sealed test set).
+# Run from the repository root with the project installed (`make setup`).
+set -euo pipefail
+D=${D:-outputs/takahashi2018}
+OUT=docs/results/takahashi2018/room_to_learn
+# The dataset (385 training trials, 127 on each set of novel objects) and the whole-training-set network
+# (the asymptote: its validation-object accuracy per sample).
+OMP_NUM_THREADS=1 graspal +backend=pybullet +experiment=takahashi2018 stages=[collect,label,train] collect.workers=0 \
+    hydra.run.dir=$D/data
+# Random, three episodes, two 1-thread jobs at a time (DESIGN §12), until |L| = BUDGET.
+BUDGET=${BUDGET:-500}
+OMP_NUM_THREADS=1 graspal -m hydra/launcher=joblib hydra.launcher.n_jobs=2 +experiment=takahashi2018 from_run=$D/data \
+    motivator=random seed=0,1,2 query.test_set=val query.budget=$BUDGET hydra.sweep.dir=$D/random-val
+graspal report $D/random-val --out $OUT
