@@ -144,7 +144,7 @@ def test_a_bad_npz_is_refused_naming_it(tmp_path: Path, collected: Path, case: s
     BAD_SAMPLES[case](earlier / "label" / "train.npz")
     cfg = compose_run([*QUERY, f"from_run={earlier}"])
     refused(lambda: run_pipeline(cfg, tmp_path / "run", STAGES), str(earlier / "label" / "train.npz"),
-            "expected the label stage's train samples")
+            "expected the label stage's samples of the training objects")
 
 
 BAD_MANIFESTS: dict[str, Callable[[dict], object]] = {

@@ -22,7 +22,7 @@ from pybullet_utils.bullet_client import BulletClient
 from test_pybullet_backend import TARGET_X, single_object
 
 from graspal.backends.pybullet.backend import PybulletBackend
-from graspal.backends.pybullet.objects import CATALOG
+from graspal.backends.pybullet.catalog import CATALOG
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.recording import FOXGLOVE_LAYOUT, ShardWriter, read_trials

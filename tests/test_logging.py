@@ -74,7 +74,7 @@ def test_graspal_logs_the_query_curve_and_the_config_to_tensorboard(tmp_path: Pa
 
 
 def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, collected: Path) -> None:
-    common = [f"from_run={collected}", "trainer.max_epochs=2", *SMALL]
+    common = [f"from_run={collected}", "trainer.max_epochs=2", "trainer.log_every_n_steps=2", *SMALL]
     run_pipeline(compose_run(["stages=[train]", *common]), tmp_path, STAGES)
     metrics = tmp_path / "logs" / "csv" / "metrics.csv"
     first = filled(csv.DictReader(io.StringIO(metrics.read_text())))
