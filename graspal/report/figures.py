@@ -26,7 +26,8 @@ def _png(fig: Figure) -> bytes:
 
 
 def learning_curves(
-    result: SettingResult, labels: Mapping[str, str], colours: Mapping[str, str], asymptote: float | None
+    result: SettingResult, labels: Mapping[str, str], colours: Mapping[str, str], asymptote: float | None,
+    measured_on: str = "novel objects",
 ) -> bytes:
     """Mean test accuracy per motivator over one setting's x-axis, 5-step mean filter (000 Figs. 6–8)."""
     setting = result.setting
@@ -40,7 +41,7 @@ def learning_curves(
         if setting.t is not None:
             ax.axvline(result.horizon, color="0.2", linestyle=":", linewidth=1.0, label="ALC horizon")
         ax.set_xlabel(setting.axis)
-        ax.set_ylabel("test accuracy (novel objects)")
+        ax.set_ylabel(f"test accuracy ({measured_on})")
         ax.set_title(f"{setting.name}: mean over episodes, mean filter over {FILTER_STEPS} steps")
         ax.grid(True, linewidth=0.4, alpha=0.5)
         ax.legend(loc="best", fontsize="small")

@@ -47,6 +47,7 @@ class QueryRun:
     curve: LearningCurve
     asymptote: float | None  # the asymptote of the train stage the episode ran beside (000 §V), if any
     arms: tuple[str, ...] | None = None  # the arm of each query 1..Q (curve.csv's arm column), if it has one
+    test_set: str = "test"  # the split the curve is measured on (query/summary.json)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -163,7 +164,7 @@ def _load_query(path: Path) -> QueryRun:
     asymptote = None if trained is None else (
         trained.validation_asymptote if summary.test_set == "val" else trained.asymptote)
     job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags), record.torch_threads)
-    return QueryRun(job, curve, asymptote, _arms(path, rows))
+    return QueryRun(job, curve, asymptote, _arms(path, rows), summary.test_set)
 
 
 def _arms(path: Path, rows: Sequence[artifacts.CurveRow]) -> tuple[str, ...] | None:

@@ -18,6 +18,7 @@ from graspal.report import figures
 from graspal.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
 from graspal.report.tables import NOVEL_COLUMNS, Csv, novel_objects, table1, table2
+from graspal.trial import SPLIT_NAMES
 
 # 000's motivators in its tables' order, with its abbreviations; other motivators follow, by name.
 PAPER_LABELS = {"me": "ME", "medo": "MEDO", "mein": "MEIN", "ee": "EE", "hybrid": "H", "random": "R"}
@@ -118,15 +119,16 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
     rep.csv("horizons.csv", horizons)
 
 
-def _figures_section(rep: _Report, results: list[SettingResult], asymptote: float | None) -> None:
+def _figures_section(rep: _Report, results: list[SettingResult], asymptote: float | None, measured_on: str) -> None:
     labels = {n: label(n) for n in results[0].curves}
     colours = {n: f"C{i % 10}" for i, n in enumerate(results[0].curves)}
     rep.add(Heading("Learning curves (Takahashi et al. 2018, Figs. 6–8)"))
     points = Csv(("setting", "motivator", "x", "mean_accuracy", "filtered_accuracy"))
     for r in results:
-        caption = (f"{r.setting.name}: mean test accuracy over episodes against {r.setting.axis}, "
-                   f"mean filter over {figures.FILTER_STEPS} steps.")
-        rep.image(f"curves_{r.setting.name}.png", figures.learning_curves(r, labels, colours, asymptote), caption)
+        caption = (f"{r.setting.name}: mean test accuracy on the {measured_on} over episodes against "
+                   f"{r.setting.axis}, mean filter over {figures.FILTER_STEPS} steps.")
+        rep.image(f"curves_{r.setting.name}.png",
+                  figures.learning_curves(r, labels, colours, asymptote, measured_on), caption)
         for n, (x, y) in r.curves.items():
             smooth = mean_filter(y, figures.FILTER_STEPS)
             points.rows += [(r.setting.name, n, float(a), float(b), float(c)) for a, b, c in zip(x, y, smooth)]
@@ -168,7 +170,8 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
     recorded = [r.asymptote for rs in episodes.values() for r in rs if r.asymptote is not None]
     asymptote = float(np.mean(recorded)) if recorded else None
     _method_section(rep, results, episodes, asymptote, test)
-    _figures_section(rep, results, asymptote)
+    sets = sorted({r.test_set for rs in episodes.values() for r in rs})
+    _figures_section(rep, results, asymptote, " and ".join(SPLIT_NAMES[s] for s in sets))
 
     order = list(episodes)
     labels = {n: label(n) for n in order}

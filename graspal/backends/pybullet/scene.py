@@ -19,7 +19,6 @@ from graspal.backends.pybullet.catalog import CATALOG
 from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.config import SceneConfig
 from graspal.backends.pybullet.robot import COLLIDE
-from graspal.errors import require
 from graspal.trial import SceneObject
 
 DISTRACTOR_KINDS = ("out_of_reach", "on_top", "occluding")

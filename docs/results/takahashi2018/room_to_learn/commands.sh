@@ -10,7 +10,11 @@ OUT=docs/results/takahashi2018/room_to_learn
 OMP_NUM_THREADS=1 graspal +backend=pybullet +experiment=takahashi2018 stages=[collect,label,train] collect.workers=0 \
     hydra.run.dir=$D/data
 # Random, three episodes, two 1-thread jobs at a time (DESIGN §12), until |L| = BUDGET.
-BUDGET=${BUDGET:-500}
+BUDGET=${BUDGET:-1000}
 OMP_NUM_THREADS=1 graspal -m hydra/launcher=joblib hydra.launcher.n_jobs=2 +experiment=takahashi2018 from_run=$D/data \
     motivator=random seed=0,1,2 query.test_set=val query.budget=$BUDGET hydra.sweep.dir=$D/random-val
 graspal report $D/random-val --out $OUT
+# One alternative update recipe, on the same validation objects: 30 steps after each query (seed 0).
+OMP_NUM_THREADS=1 graspal +experiment=takahashi2018 stages=[query] from_run=$D/data motivator=random seed=0 \
+    query.test_set=val query.budget=1000 query.steps=30 hydra.run.dir=$D/random-val-steps30
+graspal report $D/random-val-steps30 --out $OUT/steps30
