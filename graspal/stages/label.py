@@ -35,7 +35,6 @@ class LabelConfig:
         require(self.train_frames > 0, "train_frames", self.train_frames, "a positive number of frames")
 
 
-REQUIRED = ("train",)  # the pool; the train stage asks for the validation and test objects it reads
 CAMERAS_NOTED = 8  # trials whose head camera the label stage records (cameras.json)
 
 
@@ -69,11 +68,9 @@ class Label(Stage):
             outcome=lambda trial: relabel(trial, eps1, eps2, settle_s),
             pregrasp_splits=NOVEL_SPLITS,
         )
-        for split in REQUIRED:
-            if len(dataset.samples[split]) == 0:
-                raise InputError(f"label: no labelled {split} trials ({SPLIT_NAMES[split]}) in "
-                                 f"{ctx.inputs['collect']}; collect more trials (collect.novel_splits names the "
-                                 f"novel ones){_excluded_why(dataset, split)}")
+        if len(dataset.samples["train"]) == 0:  # the pool; the train stage asks for the novel sets it reads
+            raise InputError(f"label: no labelled train trials ({SPLIT_NAMES['train']}) in {ctx.inputs['collect']}; "
+                             f"collect more trials{_excluded_why(dataset, 'train')}")
         for split, samples in dataset.samples.items():
             if len(samples):
                 artifacts.write_samples(ctx.out, split, samples)
@@ -93,5 +90,6 @@ class Label(Stage):
 def _excluded_why(dataset: Dataset, split: str) -> str:
     """"; N were left out: <reasons>" for ``split``'s excluded trials, or ""."""
     reasons = Counter(e.reason for e in dataset.excluded if e.split == split)
-    return f"; {sum(reasons.values())} were left out: " + ", ".join(f"{n} × {r}" for r, n in reasons.items()) \
-        if reasons else ""
+    if not reasons:
+        return ""
+    return f"; {sum(reasons.values())} were left out: " + ", ".join(f"{n} × {r}" for r, n in reasons.items())
