@@ -26,6 +26,7 @@ Markdown) are their writers' own. A reader refuses a missing, damaged or foreign
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -219,6 +220,21 @@ def read_samples(label_dir: Path, split: str) -> Samples:
     if samples.y.dtype.kind not in "iu" or not np.isin(samples.y, (0, 1)).all():
         raise ArtifactError(f"{path}: array y holds other than labels γ ∈ {{0, 1}}; expected {SAMPLES[split].what}")
     return samples
+
+
+def samples_digest(label_dir: Path) -> str:
+    """SHA-256 of every split's arrays (name, dtype, shape and bytes, splits and arrays in a fixed order):
+    equal for two label stages that wrote the same samples, whatever the .npz files' zip metadata."""
+    digest = hashlib.sha256()
+    for split in SPLITS:
+        if not SAMPLES[split].at(label_dir).is_file():
+            continue
+        samples = read_samples(label_dir, split)
+        for f in fields(samples):
+            array = np.ascontiguousarray(getattr(samples, f.name))
+            digest.update(f"{split}.{f.name}:{array.dtype.str}:{array.shape};".encode())
+            digest.update(array.tobytes())
+    return digest.hexdigest()
 
 
 def write_cameras(label_dir: Path, cameras: Sequence[tuple[float, Camera]]) -> None:
