@@ -5,13 +5,15 @@ One query of the query stage: the update (``TorchUpdate``: ``--steps`` steps, ea
 query loop scores it) and ME's selection over |U_s| = 200. conv3 with dropout 0.5 on 120×160 depth.
 The floor of a part is the FLOPs of its passes (``ConvNet.flops`` per sample forward, a training
 sample 3×: the forward and the backward's two products) at the float32 matmul rate measured in this
-run; ratio = measured / floor (1.0 = as fast as a large matmul). Times are medians of ``--repeats``
+run at the same thread count; ratio = measured / floor (1.0 = as fast as a large matmul). Times are medians of ``--repeats``
 calls, each variant timed in alternation with its baseline, so a shared machine's drift hits both.
 
-Below the table, what helps: the test set in one pass against B at a time; the update's anatomy
+Then episodes in lockstep (graspal.query.lockstep): the update and the test pass per episode-query for
+E = ``--episodes`` stacked networks, beside one episode alone, and whether the stacked update leaves each
+network's weights bitwise as its update alone does. Below the tables, what helps: the test set in one pass against B at a time; the update's anatomy
 (as the loop runs it; the minibatch gathered once, not from the pool each step; a network without
 dropout, as ``bench_networks.py`` measures it; denormals flushed to zero); 1 thread against 2; bf16
-autocast where the CPU has AMX (x* and accuracy compared with float32), else a line saying why not.
+autocast where the CPU has AMX or AVX512-BF16 (x* and accuracy compared with float32), else a line saying why not.
 
     python benchmarks/bench_query.py [--threads 2] [--repeats 5]
 """
@@ -37,7 +39,9 @@ from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
 from graspal.pool import Pool  # noqa: E402
+from graspal.query.lockstep import Lockstep  # noqa: E402
 from graspal.query.loop import choose  # noqa: E402
+from graspal.query.config import QueryConfig  # noqa: E402
 from graspal.query.update import TorchUpdate  # noqa: E402
 from graspal.training.predict import accuracy, probabilities  # noqa: E402
 from graspal.training.step import train_step  # noqa: E402
@@ -111,14 +115,23 @@ class Query:
         return choose(self.me.scores(self.net, self.context), self.args.subset, "ME")
 
 
-def amx() -> str | None:
-    """Why bf16 autocast is not measured here (None: the CPU has AMX)."""
+def bf16_support() -> str | None:
+    """Why bf16 autocast is not measured here (None: the CPU computes bf16 natively, AMX or AVX512-BF16)."""
     flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    if "amx_bf16" in flags:
+    if "amx_bf16" in flags or "avx512_bf16" in flags:
         return None
     capability = torch.backends.cpu.get_cpu_capability()
-    return (f"skipped: this CPU has no AMX (torch reports {capability}; /proc/cpuinfo lists no amx_bf16), so bf16 "
-            "runs in emulation and is slower than float32; float32 stays the default")
+    return (f"skipped: this CPU has neither AMX nor AVX512-BF16 (torch reports {capability}), so bf16 runs in "
+            "emulation and is slower than float32; float32 stays the default")
+
+
+def cpu() -> str:
+    """The CPU's model name and the vector flags that decide float32 and bf16 speed, from /proc/cpuinfo."""
+    info = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    model = next((line.split(":", 1)[1].strip() for line in info.splitlines() if line.startswith("model name")), "?")
+    flags = next((line.split(":", 1)[1].split() for line in info.splitlines() if line.startswith("flags")), [])
+    shown = [f for f in flags if f.startswith(("avx", "amx", "fma"))]
+    return f"CPU {model} ({os.cpu_count()} cores; flags {' '.join(shown) or 'none of avx/fma/amx'})"
 
 
 def row(name: str, seconds: float, flops: float | None, gflops: float) -> str:
@@ -177,7 +190,7 @@ def helps(args: argparse.Namespace, gflops: float) -> None:
         row("no dropout (bench_networks.py's net)", no_dropout, flops["update"], gflops),
         row("denormals flushed to zero", flush, flops["update"], gflops)])
 
-    reason = amx()
+    reason = bf16_support()
     if reason is not None:
         print(f"\nbf16 autocast: {reason}.")
         return
@@ -187,12 +200,43 @@ def helps(args: argparse.Namespace, gflops: float) -> None:
         with context():
             results[name] = (median_times([q.run_update, lambda: q.run_accuracy(args.batch), q.select], args.repeats),
                              q.select(), q.run_accuracy(args.batch))
-    table("bf16 autocast against float32 (AMX)", [
+    table("bf16 autocast against float32", [
         row(f"{part}, {name}", t, flops[part], gflops)
         for name, (times, _, _) in results.items() for part, t in zip(flops, times)])
     (_, x32, a32), (_, x16, a16) = results.values()
     print(f"\nbf16 drift: x* {'the same' if x32 == x16 else f'differs ({x32} vs {x16})'}, "
           f"test accuracy {a32:.4f} (float32) vs {a16:.4f} (bf16)")
+
+
+def lockstep(args: argparse.Namespace, gflops: float, threads: int) -> None:
+    """Per episode-query update and test pass of E episodes in lockstep (graspal.query.lockstep) beside one
+    episode alone, and whether one stacked update leaves every network's weights as its update alone does."""
+    torch.set_num_threads(threads)
+    alone = Query(args, dropout=0.5)
+    flops = alone.flops()
+    config = QueryConfig(minibatch=args.minibatch, batch_size=args.batch)
+    rows = [row("alone: update", *median_times([alone.run_update], args.repeats), flops["update"], gflops),
+            row("alone: test accuracy", *median_times([lambda: alone.run_accuracy(args.batch)], args.repeats),
+                flops["test accuracy"], gflops)]
+    equal = []
+    for e in args.episodes:
+        networks = [ConvNet(alone.net.config, seed=k) for k in range(e)]
+        learner = Lockstep(networks, config)
+        pools, labelled = [alone.pool] * e, [alone.labelled] * e
+        gens = [torch.Generator().manual_seed(k) for k in range(e)]
+        update, test = median_times([lambda: learner.update(pools, labelled, args.steps, gens),
+                                     lambda: learner.score([alone.test])], args.repeats)
+        rows += [row(f"E = {e}: update, per episode", update / e, flops["update"], gflops),
+                 row(f"E = {e}: test accuracy, per episode", test / e, flops["test accuracy"], gflops)]
+        fresh = [ConvNet(alone.net.config, seed=k) for k in range(e)]
+        Lockstep(fresh, config).update(pools, labelled, args.steps, [torch.Generator().manual_seed(k) for k in range(e)])
+        single = ConvNet(alone.net.config, seed=e - 1)
+        TorchUpdate(single, "adam", config.lr, args.minibatch)(single, alone.pool, alone.labelled, args.steps,
+                                                               torch.Generator().manual_seed(e - 1))
+        equal.append(f"E = {e}: {'yes' if all(torch.equal(a, b) for a, b in zip(single.state_dict().values(), fresh[-1].state_dict().values())) else 'NO'}")
+    table(f"Episodes in lockstep, {threads} thread(s): per episode-query, the same sizes", rows)
+    print(f"\nafter {args.steps} update steps, the last episode's weights equal its update alone to the last bit: "
+          + ", ".join(equal))
 
 
 def main() -> None:
@@ -208,18 +252,27 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=128, help="B, forward batch size")
     parser.add_argument("--height", type=int, default=120, help="depth image height, px")
     parser.add_argument("--width", type=int, default=160, help="depth image width, px")
+    parser.add_argument("--episodes", type=int, nargs="+", default=[1, 5, 10], help="E of the lockstep rows")
     parser.add_argument("--seconds", type=float, default=2.0, help="time for the matmul rate (10 windows)")
     args = parser.parse_args()
+    rates = {}
+    for threads in sorted({1, args.threads}):  # each thread count's floor at its own matmul rate
+        torch.set_num_threads(threads)
+        rates[threads] = max(matmul_gflops(args.seconds / 3) for _ in range(3))  # the peak: a shared VM dips
     torch.set_num_threads(args.threads)
-    gflops = matmul_gflops(args.seconds)
+    gflops = rates[args.threads]
+    shown = ", ".join(f"{rate:.1f} GFLOP/s at {t} thread(s)" for t, rate in rates.items())
     print(f"torch {torch.__version__}, {args.threads} thread(s), load average {os.getloadavg()[0]:.2f}; "
-          f"float32 matmul 1024×1024: {gflops:.1f} GFLOP/s; conv3 (dropout 0.5) on {args.height}×{args.width}, "
+          f"float32 matmul 1024×1024: {shown}; conv3 (dropout 0.5) on {args.height}×{args.width}, "
           f"{ConvNet(ConvNet.Config(input_height=args.height, input_width=args.width)).flops() / 1e6:.2f} "
           "MFLOP per forward")
-    for threads in sorted({1, args.threads}):
-        measure(args, gflops, threads)
+    print(cpu())
+    for threads, rate in rates.items():
+        measure(args, rate, threads)
+    for threads, rate in rates.items():
+        lockstep(args, rate, threads)
     helps(args, gflops)
-    print(f"\nfloor: FLOPs at the matmul rate (training samples 3× a forward); ratio = measured / floor. "
+    print(f"\nfloor: FLOPs at the matmul rate of the same thread count (training samples 3× a forward); ratio = measured / floor. "
           f"Load average after: {os.getloadavg()[0]:.2f}")
 
 

@@ -422,6 +422,13 @@ def test_a_query_time_sweep_of_albl_runs_on_the_quick_preset_and_the_report_show
         assert all(r[2] == "2" for r in rows)
         assert (tmp_path / "report" / f"arms_{option.replace(' ', '_').replace('=', '_')}.png").stat().st_size > 1000
         assert f"| {option} | " in text
+    per_episode = [line.split(",") for line in (tmp_path / "report" / "arms_per_episode.csv").read_text().splitlines()]
+    assert per_episode[0] == ["motivator", "seed", "arm", "share"]
+    for option in ("albl query_time=1", "albl query_time=30"):
+        for seed in ("0", "1"):  # each episode's shares are its own and sum to one
+            rows = [r for r in per_episode[1:] if r[0] == option and r[1] == seed]
+            assert rows and sum(float(r[3]) for r in rows) == pytest.approx(1.0)
+    assert "each episode's share of its queries per arm" in text
 
 
 def test_the_override_form_composes() -> None:

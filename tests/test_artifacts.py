@@ -60,6 +60,22 @@ def test_written_files_read_back(tmp_path: Path) -> None:
     assert artifacts.read_samples(tmp_path, "test").target.tolist() == ["a", "b"]
 
 
+def test_the_samples_digest_names_the_arrays_not_the_files(tmp_path: Path) -> None:
+    def written(where: str, depth: float) -> Path:
+        samples = Samples(np.full((2, 3, 4), depth, np.float32), np.zeros((2, 7), np.float32),
+                          np.zeros((2, 1), np.float32), np.array([0, 1]), np.array([0, 1]), np.array(["a", "b"]),
+                          np.zeros(2, np.float32))
+        (tmp_path / where).mkdir()
+        for split in ("train", "test"):
+            artifacts.write_samples(tmp_path / where, split, samples)
+        return tmp_path / where
+
+    first, again, other = written("a", 1.0), written("b", 1.0), written("c", 1.5)
+    assert artifacts.samples_digest(first) == artifacts.samples_digest(again) != artifacts.samples_digest(other)
+    (first / "test.npz").unlink()
+    assert artifacts.samples_digest(first) != artifacts.samples_digest(again)  # a split gone changes it too
+
+
 @pytest.mark.parametrize("name, text, message", [
     ("curve.csv", "query,labelled\n0,10\n", "curve.csv: missing column(s) accuracy"),
     ("curve.csv", ",".join(artifacts.CURVE_COLUMNS) + "\n1,10,0.5,0,0,0,,\n", "row 1, query='1': expected 0"),

@@ -21,14 +21,21 @@ def test_the_motivator_benchmark_prints_its_table() -> None:
 def test_the_query_benchmark_prints_each_part_beside_its_floor() -> None:
     out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_query.py"), "--threads", "1",
                           "--repeats", "1", "--labelled", "20", "--minibatch", "16", "--steps", "2", "--test", "40", "--subset", "16",
-                          "--evaluation", "4", "--batch", "16", "--height", "60", "--width", "80", "--seconds", "0.1"],
+                          "--evaluation", "4", "--batch", "16", "--height", "60", "--width", "80", "--seconds", "0.1",
+                          "--episodes", "1", "3"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| ") and not line.startswith("| part")]
     assert [r[0] for r in rows[:4]] == ["| update", "| test accuracy", "| selection (ME)", "| sum"]
     assert all(float(r[1]) > 0 and float(r[2]) > 0 and float(r[3].rstrip(" |")) > 0 for r in rows)
     assert "| denormals flushed to zero" in out and "| one pass of 40" in out
     assert "predict the same γ on every test sample: yes" in out
-    assert "bf16 autocast: skipped: this CPU has no AMX" in out or "bf16 drift: x*" in out
+    assert "bf16 autocast: skipped: this CPU has neither AMX nor AVX512-BF16" in out or "bf16 drift: x*" in out
+    assert "CPU " in out.splitlines()[1]  # the CPU model and its flags in the header
+    names = [r[0] for r in rows]
+    for e in (1, 3):  # episodes in lockstep, per episode-query, beside one alone
+        assert f"| E = {e}: update, per episode" in names and f"| E = {e}: test accuracy, per episode" in names
+    assert "| alone: update" in names
+    assert "equal its update alone to the last bit: E = 1: yes, E = 3: yes" in out  # one thread: bitwise
 
 
 def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:

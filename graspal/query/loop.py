@@ -23,7 +23,7 @@ import dataclasses
 import functools
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 import torch
@@ -62,7 +62,7 @@ def choose(scores: torch.Tensor, n: int, name: str) -> int:
     return int(torch.argmax(scores))
 
 
-def _clock(device: torch.device) -> float:
+def device_clock(device: torch.device) -> float:
     """time.perf_counter after the device's queued work is done (CUDA runs asynchronously)."""
     if device.type == "cuda":
         torch.cuda.synchronize(device)
@@ -82,6 +82,165 @@ def episode_settings(network: GraspNetwork, motivator: Motivator, name: str, con
         "pool": len(train),
         "test": len(test),
     }
+
+
+class Learner(Protocol):
+    """Updates and scores the networks of one or more episodes that query in step (000 §IV-D's
+    "update the neural network" and its test accuracy). Episode ``e`` selects with ``networks[e]``."""
+
+    networks: Sequence[GraspNetwork]
+
+    def update(self, pools: Sequence[Pool], labelled: Sequence[np.ndarray], steps: int,
+               generators: Sequence[torch.Generator]) -> None:
+        """``steps`` updates of every episode's network on its pool rows ``labelled[e]`` (L)."""
+
+    def score(self, tests: Sequence[Pool]) -> list[float]:
+        """Each episode's novel-object test accuracy."""
+
+    def state_dict(self, e: int) -> dict[str, Any]:
+        """Episode ``e``'s update state besides its weights (the optimiser's), as an episode alone saves it."""
+
+    def load_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
+        """Every episode's update state (``states[e]`` as ``state_dict(e)`` gave it), its network's weights loaded."""
+
+
+class Alone:
+    """One episode's network, updated by ``update`` and scored by ``score`` (the query loop's defaults)."""
+
+    def __init__(self, network: GraspNetwork, update: Update, score: Accuracy) -> None:
+        self.networks, self._update, self._score = [network], update, score
+
+    def update(self, pools: Sequence[Pool], labelled: Sequence[np.ndarray], steps: int,
+               generators: Sequence[torch.Generator]) -> None:
+        self._update(self.networks[0], pools[0], labelled[0], steps, generators[0])
+
+    def score(self, tests: Sequence[Pool]) -> list[float]:
+        return [self._score(self.networks[0], tests[0])]
+
+    def state_dict(self, e: int) -> dict[str, Any]:
+        return self._update.state_dict()
+
+    def load_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
+        self._update.load_state_dict(states[0])
+
+
+class Episode:
+    """One episode of 000 §IV-D between its queries: pool, L, random streams, motivator and curve.
+
+    A query is split where a learner may serve several episodes at once: :meth:`ask` draws U_s and U_e,
+    scores them with the motivator and reveals x*'s label; the learner updates; :meth:`record` appends
+    the row with the test accuracy.
+    """
+
+    def __init__(self, network: GraspNetwork, motivator: Motivator, train: Samples, test: Samples,
+                 config: QueryConfig, seed: int, directory: Path, *, device: torch.device | str = "cpu",
+                 on_row: Callable[[CurveRow], None] | None = None, source: Source | None = None) -> None:
+        self.device = torch.device(device)
+        self.name = f"{type(motivator).__module__}.{type(motivator).__qualname__}"
+        self.source = source if source is not None else PoolSource()
+        self.source.check(config, train, test, motivator.subset)
+        check = getattr(motivator, "check", None)  # optional: refuse an unusable network before any work
+        if check is not None:
+            check(network)
+        self.settings = episode_settings(network, motivator, self.name, config, seed, train, test)
+        self.motivator, self.config, self.on_row = motivator, config, on_row
+        self.directory = Path(directory)
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.pool, self.test_pool = Pool.of(train, self.device), Pool.of(test, self.device)
+        self.rule = UpdateRule(config.optimizer, config.lr, config.lookahead_steps)
+        self.selection, self.generator, self.update_generator = episode_streams(seed)
+        self.labelled: list[int] = []
+        self.curve: list[CurveRow] = []
+        self.unlabelled = np.ones(len(self.pool), dtype=bool)
+        self._pending: tuple[float, float, dict, int | None] = (0.0, 0.0, {}, None)  # the open query's
+        # selection_s, robot_s, notes and x*'s pool row (None: no label)
+
+    @property
+    def done(self) -> bool:
+        return len(self.labelled) >= self.config.budget
+
+    def begin(self) -> np.ndarray:
+        """Draw the initial L (5 with γ = 1, 5 with γ = 0, 000 §IV-D); the learner trains on it before query 0."""
+        self.labelled = initial_labelled(self.pool.y.cpu().numpy(), self.config.initial_positive,
+                                         self.config.initial_negative, self.selection).tolist()
+        self.unlabelled[self.labelled] = False
+        return np.asarray(self.labelled)
+
+    def state(self, network: GraspNetwork, update: dict[str, Any]) -> dict[str, Any]:
+        """Everything a resume needs (graspal.query.state), after the last finished query."""
+        return {
+            "settings": self.settings,
+            "network": network.state_dict(),
+            "update": update,
+            "labelled": self.labelled,
+            "source": self.source.state_dict(self.pool),
+            "rng": {"selection": self.selection.bit_generator.state, "motivator": self.generator.get_state(),
+                    "update": self.update_generator.get_state()},
+            "curve": [row.as_dict() for row in self.curve],
+            "motivator": self.motivator.state_dict() if hasattr(self.motivator, "state_dict") else {},
+        }
+
+    def restore(self, state: dict[str, Any], network: GraspNetwork) -> dict[str, Any]:
+        """Continue from ``state``: the network's weights loaded, the update's state returned for its learner."""
+        network.load_state_dict(state["network"])
+        self.source.load_state_dict(self.pool, state["source"])
+        self.labelled = [int(i) for i in state["labelled"]]
+        self.selection.bit_generator.state = state["rng"]["selection"]
+        self.generator.set_state(state["rng"]["motivator"])
+        self.update_generator.set_state(state["rng"]["update"])
+        if hasattr(self.motivator, "load_state_dict"):
+            self.motivator.load_state_dict(state["motivator"])
+        self.curve = [CurveRow(**row) for row in state["curve"]]
+        self.unlabelled = np.ones(len(self.pool), dtype=bool)
+        self.unlabelled[self.labelled] = False
+        return state["update"]
+
+    def ask(self, network: GraspNetwork) -> int | None:
+        """One query up to its answer: U_s and U_e drawn, x* = argmax of the motivator's scores, its label
+        revealed and x* moved to L; its pool row, or None for a live trial that ended without a label."""
+        config, pool = self.config, self.pool
+        start = device_clock(self.device)
+        u = np.flatnonzero(self.unlabelled)
+        candidates = self.source.candidates(pool, u, self.selection, config.subset_size if self.motivator.subset
+                                            else None, len(self.curve))
+        u_e = self.selection.choice(u, size=config.evaluation_size, replace=False)
+        known = pool.candidates(np.asarray(self.labelled)), pool.y[self.labelled]  # L and its γ
+        drawn = device_clock(self.device)
+        context = QueryContext(candidates, pool.candidates(u_e), self.rule, config.batch_size, self.generator, *known)
+        choice = choose(self.motivator.scores(network, context), len(candidates), self.name)
+        chosen = device_clock(self.device)
+        notes = self.motivator.notes() if hasattr(self.motivator, "notes") else {}
+        index = self.source.answer(pool, candidates, choice, len(self.curve))  # x*'s pool row, its label revealed
+        self._pending = (chosen - drawn, (drawn - start) + (device_clock(self.device) - chosen), notes, index)
+        if index is None:  # a live trial that ended without a label: the query is spent, L unchanged
+            if len(self.curve) > 2 * (config.budget - config.initial_size):
+                raise RuntimeError(f"{len(self.curve)} queries for |L| = {len(self.labelled)}: most trials end"
+                                   " without a label (UNDEFINED); check the backend's goals and scenes")
+            return None
+        self.unlabelled = np.append(self.unlabelled, np.zeros(len(pool) - len(self.unlabelled), dtype=bool))
+        self.labelled.append(index)
+        self.unlabelled[index] = False
+        return index
+
+    def record(self, accuracy: float, update_s: float) -> CurveRow:
+        """Append the row of the query just asked (query 0: the initial L's) and return it; a query without a
+        label keeps the last accuracy and had no update."""
+        if not self.curve:
+            row = CurveRow(0, len(self.labelled), accuracy, 0.0, 0.0, update_s, None, None)
+        else:
+            selection_s, robot_s, notes, index = self._pending
+            if index is None:
+                accuracy, update_s = self.curve[-1].accuracy, 0.0
+            row = CurveRow(len(self.curve), len(self.labelled), accuracy, selection_s, robot_s, update_s, index,
+                           None if index is None else int(self.pool.y[index]), notes)
+        self.curve.append(row)
+        return row
+
+    def finished(self) -> None:
+        """The curve written beside the state, and the newest row shown."""
+        write_curve(self.directory, self.curve)
+        if self.on_row is not None:
+            self.on_row(self.curve[-1])
 
 
 def run_episode(
@@ -108,93 +267,37 @@ def run_episode(
     sees each newly finished row. ``source`` gives each query's candidates and answers it: the pool
     (000's protocol, the default) or a live robot. Settings it cannot satisfy fail before any work.
     """
-    device = torch.device(device)
-    name = f"{type(motivator).__module__}.{type(motivator).__qualname__}"
-    source = source if source is not None else PoolSource()
-    source.check(config, train, test, motivator.subset)
-    check = getattr(motivator, "check", None)  # optional: refuse an unusable network before any work
-    if check is not None:
-        check(network)
-    settings = episode_settings(network, motivator, name, config, seed, train, test)
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    episode = Episode(network, motivator, train, test, config, seed, directory, device=device, on_row=on_row,
+                      source=source)
     if update is None:
         update = TorchUpdate(network, config.optimizer, config.lr, config.minibatch)
     if score is None:
         score = functools.partial(accuracy, batch_size=config.batch_size)
-    pool, test_pool = Pool.of(train, device), Pool.of(test, device)
-    rule = UpdateRule(config.optimizer, config.lr, config.lookahead_steps)
-    selection, generator, update_generator = episode_streams(seed)
+    learner = Alone(network, update, score)
 
-    def save(labelled: list[int], curve: list[CurveRow]) -> None:
-        save_state(directory, {
-            "settings": settings,
-            "network": network.state_dict(),
-            "update": update.state_dict(),
-            "labelled": labelled,
-            "source": source.state_dict(pool),
-            "rng": {"selection": selection.bit_generator.state, "motivator": generator.get_state(),
-                    "update": update_generator.get_state()},
-            "curve": [row.as_dict() for row in curve],
-            "motivator": motivator.state_dict() if hasattr(motivator, "state_dict") else {},
-        })
-        write_curve(directory, curve)
-        if on_row is not None:
-            on_row(curve[-1])
+    def save() -> None:
+        save_state(episode.directory, episode.state(network, learner.state_dict(0)))
+        episode.finished()
 
-    state = load_state(directory, settings)
+    state = load_state(episode.directory, episode.settings)
     if state is None:
-        labelled = initial_labelled(train.y, config.initial_positive, config.initial_negative, selection).tolist()
-        start = _clock(device)
-        update(network, pool, np.asarray(labelled), config.initial_steps, update_generator)
-        update_s = _clock(device) - start
-        curve = [CurveRow(0, len(labelled), score(network, test_pool), 0.0, 0.0, update_s, None, None)]
-        save(labelled, curve)
+        labelled = episode.begin()
+        start = device_clock(episode.device)
+        learner.update([episode.pool], [labelled], config.initial_steps, [episode.update_generator])
+        update_s = device_clock(episode.device) - start
+        episode.record(learner.score([episode.test_pool])[0], update_s)
+        save()
     else:
-        network.load_state_dict(state["network"])
-        update.load_state_dict(state["update"])
-        source.load_state_dict(pool, state["source"])
-        labelled = [int(i) for i in state["labelled"]]
-        selection.bit_generator.state = state["rng"]["selection"]
-        generator.set_state(state["rng"]["motivator"])
-        update_generator.set_state(state["rng"]["update"])
-        if hasattr(motivator, "load_state_dict"):
-            motivator.load_state_dict(state["motivator"])
-        curve = [CurveRow(**row) for row in state["curve"]]
-        write_curve(directory, curve)
-
-    unlabelled = np.ones(len(pool), dtype=bool)
-    unlabelled[labelled] = False
-    while len(labelled) < config.budget:
-        start = _clock(device)
-        u = np.flatnonzero(unlabelled)
-        candidates = source.candidates(pool, u, selection, config.subset_size if motivator.subset else None,
-                                       len(curve))
-        u_e = selection.choice(u, size=config.evaluation_size, replace=False)
-        known = pool.candidates(np.asarray(labelled)), pool.y[labelled]  # L and its γ, for a motivator that learns
-        drawn = _clock(device)
-        context = QueryContext(candidates, pool.candidates(u_e), rule, config.batch_size, generator, *known)
-        choice = choose(motivator.scores(network, context), len(candidates), name)
-        chosen = _clock(device)
-        notes = motivator.notes() if hasattr(motivator, "notes") else {}
-        index = source.answer(pool, candidates, choice, len(curve))  # x*'s pool row, its label revealed
-        selection_s, robot_s = chosen - drawn, (drawn - start) + (_clock(device) - chosen)
-        if index is None:  # a live trial that ended without a label: the query is spent, L unchanged
-            if len(curve) > 2 * (config.budget - config.initial_size):
-                raise RuntimeError(f"{len(curve)} queries for |L| = {len(labelled)}: most trials end without a"
-                                   " label (UNDEFINED); check the backend's goals and scenes")
-            curve.append(CurveRow(len(curve), len(labelled), curve[-1].accuracy, selection_s, robot_s, 0.0, None,
-                                  None, notes))
-            save(labelled, curve)
+        learner.load_state_dicts([episode.restore(state, network)])
+        write_curve(episode.directory, episode.curve)
+    while not episode.done:
+        if episode.ask(network) is None:
+            episode.record(float("nan"), 0.0)
+            save()
             continue
-        unlabelled = np.append(unlabelled, np.zeros(len(pool) - len(unlabelled), dtype=bool))
-        label = int(pool.y[index])
-        labelled.append(index)
-        unlabelled[index] = False
-        start = _clock(device)
-        update(network, pool, np.asarray(labelled), config.steps, update_generator)
-        update_s = _clock(device) - start
-        curve.append(CurveRow(len(curve), len(labelled), score(network, test_pool), selection_s, robot_s, update_s,
-                              index, label, notes))
-        save(labelled, curve)
-    return curve
+        start = device_clock(episode.device)
+        learner.update([episode.pool], [np.asarray(episode.labelled)], config.steps, [episode.update_generator])
+        update_s = device_clock(episode.device) - start
+        episode.record(learner.score([episode.test_pool])[0], update_s)
+        save()
+    return episode.curve

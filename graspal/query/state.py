@@ -23,12 +23,23 @@ STATE = "state.pt"
 VERSION = 3  # 2: curve rows carry robot_s; 3: and notes, beside the motivator's own state
 
 
-def save_state(directory: Path, state: dict[str, Any]) -> None:
-    """Write ``directory/state.pt``: a temporary file, flushed to disk, then renamed over the old one."""
-    with atomic.replacing(directory / STATE) as tmp, tmp.open("wb") as f:
-        torch.save({"version": VERSION, **state}, f)
+def _write(path: Path, payload: dict[str, Any]) -> None:
+    """``payload`` saved to ``path``: a temporary file, flushed to disk, then renamed over the old one."""
+    with atomic.replacing(path) as tmp, tmp.open("wb") as f:
+        torch.save({"version": VERSION, **payload}, f)
         f.flush()
         os.fsync(f.fileno())
+
+
+def save_state(directory: Path, state: dict[str, Any]) -> None:
+    """Write ``directory/state.pt`` atomically."""
+    _write(directory / STATE, state)
+
+
+def save_batch(path: Path, states: list[dict[str, Any]]) -> None:
+    """Write the states of episodes in lockstep (graspal.query.lockstep) to the one file ``path``, atomically,
+    so that a kill leaves every episode at the same query."""
+    _write(path, {"episodes": states})
 
 
 KEYS = ("settings", "network", "update", "labelled", "source", "rng", "curve", "motivator")  # save_state's
@@ -44,18 +55,38 @@ def read_state(path: Path) -> dict[str, Any]:
     return state
 
 
+def load_batch(path: Path, settings: list[dict[str, Any]]) -> list[dict[str, Any]] | None:
+    """The states ``save_batch`` wrote, None when there are none; refuses them made with other ``settings``."""
+    if not path.exists():
+        return None
+    expected = f"expected the resume state of {len(settings)} episodes in lockstep (delete it to start them anew)"
+    batch = load_plain(path, expected)
+    states = batch.get("episodes") if isinstance(batch, dict) and batch.get("version") == VERSION else None
+    if not isinstance(states, list) or len(states) != len(settings) or not all(
+            isinstance(s, dict) and set(KEYS) <= set(s) for s in states):
+        raise InputError(f"{path}: not {len(settings)} episodes' states of version {VERSION}; {expected}")
+    for state, wanted in zip(states, settings):
+        same_settings(path, state, wanted)
+    return states
+
+
 def load_state(directory: Path, settings: dict[str, Any]) -> dict[str, Any] | None:
     """The saved state, None when there is none; refuses one made with other ``settings``."""
     path = directory / STATE
     if not path.exists():
         return None
     state = read_state(path)
+    same_settings(path, state, settings)
+    return state
+
+
+def same_settings(path: Path, state: dict[str, Any], settings: dict[str, Any]) -> None:
+    """Refuse, naming what changed, a state made with other ``settings``."""
     old, new = canonical(state["settings"]), canonical(settings)
     if old != new:
         changed = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
         detail = "; ".join(f"{k}: {old.get(k)!r} -> {new.get(k)!r}" for k in changed)
         raise ConfigError(f"{path} was made with other settings ({detail}): use a new directory")
-    return state
 
 
 def canonical(settings: dict[str, Any]) -> dict[str, Any]:

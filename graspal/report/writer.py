@@ -190,29 +190,39 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
 
 
 def _arms_section(rep: _Report, episodes: Episodes) -> None:
-    """Each ALBL option's share of queries per arm (curve.csv's arm column), mean ± sd over its episodes."""
-    chosen = {n: [np.array(r.arms) for r in rs] for n, rs in episodes.items() if all(r.arms is not None for r in rs)}
+    """Each ALBL option's share of queries per arm (curve.csv's arm column): mean ± sd over its episodes, and
+    each episode's own (arms_per_episode.csv), since one episode's bandit may settle on one arm."""
+    chosen = {n: rs for n, rs in episodes.items() if all(r.arms is not None for r in rs)}
     if not chosen:
         return
     shown, numbers = [], Csv(("motivator", "arm", "episodes", "share", "share_sd"))
-    figures_of = []
-    for n, runs in chosen.items():
+    per_episode = Csv(("motivator", "seed", "arm", "share"))
+    figures_of, tables = [], []
+    for n, rs in chosen.items():
+        runs = [np.array(r.arms) for r in rs]
         arms = sorted({str(a) for run in runs for a in run})
         for a in arms:
             share = np.array([np.mean(run == a) for run in runs])
             sd = float(share.std(ddof=1)) if len(share) > 1 else 0.0
             shown.append((label(n), a, f"{share.mean():.3f} ± {sd:.3f}"))
             numbers.rows.append((n, a, len(runs), float(share.mean()), sd))
+        rows = []
+        for r, run in zip(rs, runs):
+            shares = [float(np.mean(run == a)) for a in arms]
+            per_episode.rows.extend((n, r.job.seed, a, x) for a, x in zip(arms, shares))
+            rows.append((str(r.job.seed), *(f"{x:.2f}" for x in shares)))
+        tables.append(Table(("seed", *arms), tuple(rows), f"{label(n)}: each episode's share of its queries per arm."))
         by_query = {a: np.mean([run == a for run in runs], axis=0) for a in arms}
         file = f"arms_{re.sub(r'[^A-Za-z0-9]+', '_', n).strip('_')}.png"
         figures_of.append((file, figures.arm_shares(by_query, label(n)),
                            f"{label(n)}: share of its {len(runs)} episodes whose query q each arm chose."))
     rep.add(Heading("Arms chosen (ALBL)"), Table(("motivator", "arm", "share of queries"), tuple(shown),
                                                  "Share of each episode's queries chosen by each arm, mean ± sd "
-                                                 "(ddof = 1) over episodes."))
+                                                 "(ddof = 1) over episodes."), *tables)
     for file, png, caption in figures_of:
         rep.image(file, png, caption)
     rep.csv("arms.csv", numbers)
+    rep.csv("arms_per_episode.csv", per_episode)
 
 
 def natural(text: str) -> list[int | str]:

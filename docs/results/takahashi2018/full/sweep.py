@@ -14,6 +14,8 @@ The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic
 digest (graspal.artifacts.samples_digest) must equal ``dataset.json``'s, which names the dataset every
 committed episode ran on: where it differs the script stops and says so. ``data/train/summary.json`` here is
 the whole-training-set network's summary (the asymptote the report draws).
+Each committed manifest's ``provenance`` names the dataset's digest and graspal's commit (``+changes``: with
+uncommitted changes to graspal/, conf/ or pyproject.toml) it ran with.
 """
 
 from __future__ import annotations
@@ -109,7 +111,7 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     manifest = json.loads((out / "manifest.json").read_text())
     record = manifest["stages"]["query"]
     record["inputs"] = {"train": str(TRAIN.relative_to(ROOT))}  # the committed asymptote, not outputs/
-    record["dataset_digest"], record["graspal_commit"] = digest, commit
+    manifest["provenance"] = {"dataset_digest": digest, "graspal_commit": commit}
     (target / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
 
@@ -140,9 +142,10 @@ def main() -> None:
     if args.report_only:
         return report()
     digest, commit = dataset(), commit_of_graspal()
-    todo = [e for e in episodes() if not committed(e[0], e[1])][: args.max]
-    print(f"sweep: {len(episodes()) - len(todo)} episodes committed, {len(todo)} to run on cores {args.cores}",
-          flush=True)
+    missing = [e for e in episodes() if not committed(e[0], e[1])]
+    todo = missing[: args.max]
+    print(f"sweep: {len(episodes()) - len(missing)} of {len(episodes())} episodes committed, {len(todo)} to run on "
+          f"cores {args.cores}", flush=True)
     RUNS.mkdir(parents=True, exist_ok=True)
     work: queue.Queue = queue.Queue()
     for episode in todo:
