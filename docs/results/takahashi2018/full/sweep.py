@@ -84,7 +84,7 @@ def dataset() -> str:
     else:
         DATASET.write_text(json.dumps({"digest": digest, "built_by": "graspal +backend=pybullet "
                                        "+experiment=takahashi2018 stages=[collect,label,train] collect.workers=0",
-                                       "commit": commit_of_graspal()}, indent=1) + "\n")
+                                       "recorded_at_commit": commit_of_graspal()}, indent=1) + "\n")
     TRAIN.mkdir(parents=True, exist_ok=True)
     shutil.copy(DATA / "train" / "summary.json", TRAIN / "summary.json")
     return digest
