@@ -66,12 +66,22 @@ def motivators() -> dict:
     }
 
 
+@pytest.fixture
+def one_thread():
+    """One torch thread: with more, oneDNN may split a grouped convolution's sums in another order than a
+    single network's, and the batch is the episode alone only up to rounding (bench_query.py's lockstep line)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
 def strip(rows: list[CurveRow]) -> list[tuple]:
     return [(r.query, r.labelled, r.index, r.label, r.notes) for r in rows]
 
 
 @pytest.mark.parametrize("name", list(motivators()))
-def test_an_episode_in_a_batch_of_three_is_the_episode_alone(name: str, tmp_path: Path) -> None:
+def test_an_episode_in_a_batch_of_three_is_the_episode_alone(name: str, tmp_path: Path, one_thread: None) -> None:
     make = motivators()[name]
     batch = run_lockstep([ConvNet(NET, seed=s) for s in SEEDS], [make() for _ in SEEDS], TRAIN, TEST, CONFIG, SEEDS,
                          [tmp_path / "batch" / str(s) for s in SEEDS], tmp_path / "batch" / "lockstep.pt")
