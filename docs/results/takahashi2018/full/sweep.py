@@ -10,12 +10,14 @@ one core of ``--cores`` with one torch thread (DESIGN §12), run in ``outputs/ta
 ``query/curve.csv`` and ``query/summary.json`` are copied to ``episodes/<name>/<seed>/``, its manifest
 marked with graspal's commit and the dataset's digest; no state, no dataset is committed.
 
-The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic, about 5 minutes), and its
-digest (graspal.artifacts.samples_digest) must equal ``dataset.json``'s, which names the dataset every
-committed episode ran on: where it differs the script stops and says so. ``data/train/summary.json`` here is
-the whole-training-set network's summary (the asymptote the report draws).
-Each committed manifest's ``provenance`` names the dataset's digest and graspal's commit (``+changes``: with
-uncommitted changes to graspal/, conf/ or pyproject.toml) it ran with.
+The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic on one kind of CPU, about 7
+minutes), and must be the one ``dataset.json`` names, which every committed episode ran on: bitwise, or, on
+another kind of CPU, with the same labels and float moments (graspal.dataset_identity); where it differs the
+script stops and says so. ``data/train/summary.json`` here is the whole-training-set network's summary (the
+asymptote the report draws), from the last machine that rebuilt the dataset.
+Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
+SIMD flags: results differ in their last bits across kinds) and graspal's commit (``+changes``: with
+uncommitted changes to graspal/, conf/ or pyproject.toml).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import threading
 import time
 from pathlib import Path
 
-from graspal.artifacts import samples_digest
+from graspal.dataset_identity import difference, identity
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
@@ -69,25 +71,41 @@ def commit_of_graspal() -> str:
     return head.stdout.strip() + ("+changes" if dirty else "")
 
 
+BUILD = ["graspal", "+backend=pybullet", "+experiment=takahashi2018", "stages=[collect,label,train]",
+         "collect.workers=0"]
+SIMD = ("fma", "avx2", "avx512f", "avx512_bf16", "amx_tile")  # the flags that change float kernels' rounding
+
+
+def cpu() -> str:
+    """This machine's CPU model and those of its flags that are in SIMD."""
+    info = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").is_file() else ""
+    line = {k.strip(): v.strip() for k, _, v in (x.partition(":") for x in info.splitlines()) if k.strip()}
+    flags = set(line.get("flags", "").split())
+    return f"{line.get('model name', 'unknown CPU')} ({' '.join(f for f in SIMD if f in flags) or 'no AVX'})"
+
+
 def dataset() -> str:
-    """Build the dataset unless it is there; its digest, checked against the committed episodes'."""
+    """Build the dataset unless it is there; check it is the one the committed episodes ran on; its digest."""
     if not (DATA / "label" / "train.npz").is_file() or not (DATA / "train" / "summary.json").is_file():
-        print(f"sweep: building the dataset in {DATA} (about 5 minutes)", flush=True)
-        subprocess.run(["graspal", "+backend=pybullet", "+experiment=takahashi2018", "stages=[collect,label,train]",
-                        "collect.workers=0", f"hydra.run.dir={DATA}"], env=one_thread(), check=True)
-    digest = samples_digest(DATA / "label")
+        print(f"sweep: building the dataset in {DATA} (about 7 minutes)", flush=True)
+        subprocess.run([*BUILD, f"hydra.run.dir={DATA}"], env=one_thread(), check=True)
+    built = identity(DATA / "label")
     if DATASET.is_file():
-        want = json.loads(DATASET.read_text())["digest"]
-        if want != digest:
-            sys.exit(f"sweep: {DATA}/label has digest {digest[:16]}…, the committed episodes ran on {want[:16]}… "
-                     f"({DATASET}); the dataset changed: rebuild it at the commit they name, or start a new sweep")
+        recorded = json.loads(DATASET.read_text())
+        why = difference(recorded, built)
+        if why is not None:
+            sys.exit(f"sweep: {DATA}/label is another dataset than the committed episodes ran on ({DATASET}):"
+                     f" {why}; rebuild it at the commit they name, or start a new sweep")
+        if recorded["digest"] != built["digest"]:
+            print(f"sweep: the dataset's labels and moments are the recorded ones, its bits not (a {cpu()}; it was"
+                  f" recorded on a {recorded.get('cpu', 'CPU not recorded')}): the same dataset up to float"
+                  " rounding", flush=True)
     else:
-        DATASET.write_text(json.dumps({"digest": digest, "built_by": "graspal +backend=pybullet "
-                                       "+experiment=takahashi2018 stages=[collect,label,train] collect.workers=0",
+        DATASET.write_text(json.dumps({**built, "cpu": cpu(), "built_by": " ".join(BUILD),
                                        "recorded_at_commit": commit_of_graspal()}, indent=1) + "\n")
     TRAIN.mkdir(parents=True, exist_ok=True)
     shutil.copy(DATA / "train" / "summary.json", TRAIN / "summary.json")
-    return digest
+    return built["digest"]
 
 
 def one_thread() -> dict[str, str]:
@@ -111,7 +129,7 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     manifest = json.loads((out / "manifest.json").read_text())
     record = manifest["stages"]["query"]
     record["inputs"] = {"train": str(TRAIN.relative_to(ROOT))}  # the committed asymptote, not outputs/
-    manifest["provenance"] = {"dataset_digest": digest, "graspal_commit": commit}
+    manifest["provenance"] = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
     (target / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
 
