@@ -3,7 +3,9 @@
 A run directory (the stage directories of an earlier run are read through ``from_run`` alike)::
 
     manifest.json               graspal.rundir: what each stage finished, with its config and inputs
-    collect/sources.json        SOURCES: the MCAP shards of the trials, recorded here or adopted
+    collect/sources.json        SOURCES: the MCAP shards of the trials, recorded here or adopted, with their sizes and
+                                SHA-256: named relative to the run where they lie inside it (a copied run reads its
+                                own), else by absolute path
     collect/objects.json        OBJECTS: target object -> "graspable" or why not, where the backend says
     label/<split>.npz           SAMPLES: per split (graspal.trial.SPLITS): the training-object pool train.npz,
                                 the novel objects' pre-grasp frames val.npz, test.npz (sealed), near.npz
@@ -19,8 +21,9 @@ A run directory (the stage directories of an earlier run are read through ``from
     query/trials.mcap           QUERY_TRIALS: the trials a live episode executed
 
 Files only their writer reads back (train/*.ckpt, query/state.pt) and files only people read (figures,
-Markdown) are their writers' own. A reader refuses a missing, damaged or foreign file with one
-:class:`ArtifactError` line naming the file and what was expected; writers replace files atomically.
+Markdown) are their writers' own. A reader refuses a missing, damaged or foreign file (a CSV cut mid-row, a
+shard changed since it was listed) with one :class:`ArtifactError` line naming the file and what was expected;
+writers replace files atomically.
 """
 
 from __future__ import annotations
@@ -29,7 +32,9 @@ import csv
 import hashlib
 import io
 import json
+import logging
 import math
+import os
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
@@ -42,6 +47,8 @@ from graspal import atomic
 from graspal.errors import InputError
 from graspal.samples import Samples
 from graspal.trial import GOAL_SIZE, NOVEL_SPLITS, SPLIT_NAMES, SPLITS, Camera
+
+log = logging.getLogger(__name__)
 
 
 class ArtifactError(InputError):
@@ -130,36 +137,47 @@ def _json_object(artifact: Artifact, stage_dir: Path) -> dict[str, Any]:
 
 
 def _rows(artifact: Artifact, stage_dir: Path, columns: Sequence[str]) -> list[dict[str, str]]:
+    """The rows of a CSV file its writer ended with a line end, each with as many fields as the header."""
     path = artifact.existing(stage_dir)
     try:
-        with path.open(newline="") as f:
-            reader = csv.DictReader(f)
-            missing = [c for c in columns if c not in (reader.fieldnames or [])]
-            if missing:
-                raise ArtifactError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(columns)}")
-            rows = list(reader)
+        text = path.read_bytes().decode("utf-8")
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        missing = [c for c in columns if c not in (reader.fieldnames or [])]
+        if missing:
+            raise ArtifactError(f"{path}: missing column(s) {', '.join(missing)}; expected {','.join(columns)}")
+        rows = list(reader)
     except (UnicodeDecodeError, csv.Error) as err:
         raise ArtifactError(f"{path}: not CSV ({err}); expected {artifact.what}") from None
     if not rows:
         raise ArtifactError(f"{path}: no rows; expected {artifact.what}")
+    if not text.endswith("\n"):
+        raise ArtifactError(f"{path}: cut short mid-row (its last line has no line end); expected {artifact.what}")
+    for i, row in enumerate(rows, start=1):
+        if None in row or None in row.values():  # DictReader's restkey and restval: more or fewer fields
+            fewer = "fewer" if None in row.values() else "more"
+            raise ArtifactError(f"{path}: row {i} has {fewer} fields than the header's"
+                                f" {len(reader.fieldnames or ())}; expected {artifact.what}")
     return rows
 
 
-def _number(path: Path, row: int, column: str, text: str | None) -> float:
+def _number(where: str, column: str, value: object) -> float:
+    """``value`` (CSV text, or a number) as a finite float; ``where`` names the file and the row."""
     try:
-        value = float(text or "")
+        number = float(value) if isinstance(value, (str, int, float)) and not isinstance(value, bool) else None
     except ValueError:
-        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a number") from None
-    if not math.isfinite(value):
-        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a finite number")
-    return value
+        number = None
+    if number is None:
+        raise ArtifactError(f"{where}, column {column}={value!r}: expected a number")
+    if not math.isfinite(number):
+        raise ArtifactError(f"{where}, column {column}={value!r}: expected a finite number")
+    return number
 
 
-def _count(path: Path, row: int, column: str, text: str | None) -> int:
-    value = _number(path, row, column, text)
-    if value != int(value) or value < 0:
-        raise ArtifactError(f"{path}: row {row}, column {column}={text!r}: expected a count >= 0")
-    return int(value)
+def _count(where: str, column: str, value: object) -> int:
+    number = _number(where, column, value)
+    if number != int(number) or number < 0:
+        raise ArtifactError(f"{where}, column {column}={value!r}: expected a count >= 0")
+    return int(number)
 
 
 def _fraction(path: Path, key: str, value: Any) -> float:
@@ -170,16 +188,83 @@ def _fraction(path: Path, key: str, value: Any) -> float:
 
 # --- collect ------------------------------------------------------------------------------------------------
 
+SOURCES_FORMAT = 2  # 2: {"format", "shards": [{"path", "size", "sha256"}]}; 1: a list of absolute paths
+
+
+def file_digest(path: Path) -> dict[str, Any]:
+    """``{"size": bytes, "sha256": hex}`` of the file ``path``."""
+    digest, size = hashlib.sha256(), 0
+    with Path(path).open("rb") as f:
+        while block := f.read(1 << 20):
+            digest.update(block)
+            size += len(block)
+    return {"size": size, "sha256": digest.hexdigest()}
+
+
+def _listed_once(listing: Path, shards: Sequence[Path]) -> None:
+    """Refuse a list of shards naming one file twice (as the same path or through another)."""
+    seen: dict[str, Path] = {}
+    for shard in shards:
+        key = os.path.realpath(shard)
+        if key in seen:
+            raise ArtifactError(f"{listing}: lists shard {shard} twice (also as {seen[key]}); expected each shard once")
+        seen[key] = shard
+
+
 def write_sources(collect_dir: Path, shards: Sequence[Path]) -> None:
-    write_text(SOURCES.at(collect_dir), json.dumps([str(s) for s in shards], indent=1))
+    """List ``shards`` with their sizes and SHA-256: relative to the run (``collect_dir``'s parent) where they lie
+    inside it, else by absolute path."""
+    path = SOURCES.at(collect_dir)
+    _listed_once(path, shards)
+    run = Path(collect_dir).parent.resolve()
+    entries = []
+    for shard in shards:
+        try:
+            digest = file_digest(shard)
+        except OSError as err:
+            raise ArtifactError(f"{shard}: cannot read it ({err.strerror}); expected an MCAP shard to list") from None
+        where = Path(shard).resolve()
+        named = where.relative_to(run) if where.is_relative_to(run) else where
+        entries.append({"path": named.as_posix(), **digest})
+    write_json(path, {"format": SOURCES_FORMAT, "shards": entries})
 
 
 def read_sources(collect_dir: Path) -> list[Path]:
-    """The shards a collect stage recorded or adopted."""
-    data = _json(SOURCES, collect_dir)
-    if not isinstance(data, list) or not all(isinstance(p, str) for p in data):
-        raise ArtifactError(f"{SOURCES.at(collect_dir)}: expected a JSON list of shard paths")
-    return [Path(p) for p in data]
+    """The shards a collect stage recorded or adopted, each checked to be the file it listed (size and SHA-256).
+
+    A list of absolute paths (format 1, before the sizes and digests) is read as it stands, with a warning.
+    """
+    path, data = SOURCES.at(collect_dir), _json(SOURCES, collect_dir)
+    if isinstance(data, list) and all(isinstance(p, str) for p in data):
+        log.warning("%s: an old list of absolute paths without digests: its shards are read unchecked (collect"
+                    " again to list them relative to the run, with their digests)", path)
+        shards = [Path(p) for p in data]
+        _listed_once(path, shards)
+        return shards
+    entries = data.get("shards") if isinstance(data, dict) and data.get("format") == SOURCES_FORMAT else None
+    if not isinstance(entries, list) or not all(
+            isinstance(e, dict) and isinstance(e.get("path"), str) and isinstance(e.get("sha256"), str)
+            and isinstance(e.get("size"), int) for e in entries):
+        raise ArtifactError(f"{path}: expected {SOURCES.what} of format {SOURCES_FORMAT} (shards with path, size and"
+                            " sha256)")
+    run = Path(collect_dir).parent
+    shards = [run / e["path"] for e in entries]  # an absolute path stays as it is
+    _listed_once(path, shards)
+    for shard, entry in zip(shards, entries):
+        _check_listed(path, shard, entry)
+    return shards
+
+
+def _check_listed(listing: Path, shard: Path, entry: Mapping[str, Any]) -> None:
+    """Refuse a listed shard that is missing or is no longer the file listed."""
+    again = "collect again (a rerun of the collect stage lists its shards anew)"
+    try:
+        digest = file_digest(shard)
+    except OSError as err:
+        raise ArtifactError(f"{shard}: listed in {listing} but cannot be read ({err.strerror}); {again}") from None
+    if digest != {"size": entry["size"], "sha256": entry["sha256"]}:
+        raise ArtifactError(f"{shard}: changed since {listing} listed it ({digest['size']} bytes, listed"
+                            f" {entry['size']}; SHA-256 differs); {again}")
 
 
 def write_objects(stage_dir: Path, notes: Mapping[str, str]) -> None:
@@ -321,8 +406,9 @@ def write_metrics(train_dir: Path, history: Sequence[Mapping[str, object]]) -> N
 def read_metrics(train_dir: Path) -> tuple[np.ndarray, np.ndarray]:
     """(epoch, val_accuracy): the validation objects' accuracy per epoch (per sample)."""
     path, rows = METRICS.at(train_dir), _rows(METRICS, train_dir, METRICS_COLUMNS)
-    epoch = np.array([_count(path, i, "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
-    acc = np.array([_number(path, i, "val_accuracy", r["val_accuracy"]) for i, r in enumerate(rows, start=1)])
+    epoch = np.array([_count(f"{path}: row {i}", "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
+    acc = np.array([_number(f"{path}: row {i}", "val_accuracy", r["val_accuracy"])
+                    for i, r in enumerate(rows, start=1)])
     if np.any(np.diff(epoch) <= 0):
         raise ArtifactError(f"{path}: epoch must increase row by row")
     if acc.min() < 0.0 or acc.max() > 1.0:
@@ -361,7 +447,7 @@ def read_novel_objects(train_dir: Path, split: str = "test") -> tuple[ObjectRow,
     table = OBJECT_TABLES[split]
     path, out = table.at(train_dir), []
     for i, r in enumerate(_rows(table, train_dir, NOVEL_COLUMNS), start=1):
-        counts = [_count(path, i, c, r[c]) for c in NOVEL_COLUMNS[1:5]]
+        counts = [_count(f"{path}: row {i}", c, r[c]) for c in NOVEL_COLUMNS[1:5]]
         if counts[0] > counts[1] or counts[2] > counts[3]:
             raise ArtifactError(f"{path}: row {i}: more correct predictions than attempts")
         if r["target"] != TOTAL:
@@ -402,23 +488,30 @@ def write_curve(query_dir: Path, rows: Sequence[CurveRow]) -> None:
               [{**{c: getattr(row, c) for c in CURVE_COLUMNS}, **row.notes} for row in rows])
 
 
+def curve_row(where: str, query: int, r: Mapping[str, Any], notes: Mapping[str, str]) -> CurveRow:
+    """Row ``query`` of a learning curve from CSV text or numbers (``r`` holds CURVE_COLUMNS), checked: numbered in
+    order, |L| a count, accuracy in [0, 1], times seconds >= 0, a label γ ∈ {0, 1}; ``where`` names file and row."""
+    if _count(where, "query", r.get("query")) != query:
+        raise ArtifactError(f"{where}, query={r.get('query')!r}: expected {query} (queries 0, 1, 2, ...)")
+    labelled, accuracy = _count(where, "labelled", r.get("labelled")), _number(where, "accuracy", r.get("accuracy"))
+    if not 0.0 <= accuracy <= 1.0:
+        raise ArtifactError(f"{where}, accuracy={r.get('accuracy')!r}: expected an accuracy in [0, 1]")
+    seconds = [_number(where, c, r.get(c)) for c in CURVE_SECONDS]
+    if min(seconds) < 0.0:
+        raise ArtifactError(f"{where}: a negative time; expected seconds >= 0")
+    index, label = (None if r.get(c) in ("", None) else _count(where, c, r.get(c)) for c in ("index", "label"))
+    if label not in (None, 0, 1) or (index is None) != (label is None):
+        raise ArtifactError(f"{where}, index={r.get('index')!r}, label={r.get('label')!r}: expected a pool row and"
+                            " its label γ ∈ {0, 1}, or neither")
+    return CurveRow(query, labelled, accuracy, *seconds, index, label, dict(notes))
+
+
 def read_curve(query_dir: Path) -> list[CurveRow]:
-    """Rows for queries 0..Q, each checked: numbered in order, |L| and times counts, accuracy in [0, 1]."""
-    path, out = CURVE.at(query_dir), []
-    for i, r in enumerate(_rows(CURVE, query_dir, CURVE_COLUMNS), start=1):
-        query, labelled = _count(path, i, "query", r["query"]), _count(path, i, "labelled", r["labelled"])
-        if query != i - 1:
-            raise ArtifactError(f"{path}: row {i}, query={r['query']!r}: expected {i - 1} (queries 0, 1, 2, ...)")
-        accuracy = _number(path, i, "accuracy", r["accuracy"])
-        if not 0.0 <= accuracy <= 1.0:
-            raise ArtifactError(f"{path}: row {i}, accuracy={r['accuracy']!r}: expected an accuracy in [0, 1]")
-        seconds = [_number(path, i, c, r[c]) for c in CURVE_SECONDS]
-        if min(seconds) < 0.0:
-            raise ArtifactError(f"{path}: row {i}: a negative time; expected seconds >= 0")
-        index, label = (None if r[c] in ("", None) else _count(path, i, c, r[c]) for c in ("index", "label"))
-        notes = {k: v for k, v in r.items() if k not in CURVE_COLUMNS and v not in ("", None)}
-        out.append(CurveRow(query, labelled, accuracy, *seconds, index, label, notes))
-    return out
+    """Rows for queries 0..Q, each checked (:func:`curve_row`)."""
+    path = CURVE.at(query_dir)
+    return [curve_row(f"{path}: row {i}", i - 1, r,
+                      {k: v for k, v in r.items() if k not in CURVE_COLUMNS and v not in ("", None)})
+            for i, r in enumerate(_rows(CURVE, query_dir, CURVE_COLUMNS), start=1)]
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 
 Two processes writing the same file never share a temporary name (the name holds the process id and
 a random token), a killed writer leaves the old file intact, and a full disk or a refused permission
-becomes one :class:`DiskError` line naming the path instead of a traceback.
+becomes one :class:`DiskError` line naming the path (and, for a full disk, its file system) instead of a
+traceback.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from graspal.errors import InputError
 
 TEMP_SUFFIX = ".tmp"  # every temporary name ends with it: `.<name>.<pid>-<token>.tmp`
 DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EACCES, errno.EPERM, errno.EROFS, errno.EFBIG, errno.ENAMETOOLONG}
+FULL_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS}  # the file system, not the file: name it
 
 
 class DiskError(InputError):
@@ -30,11 +32,24 @@ def temporary_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}{TEMP_SUFFIX}")
 
 
+def file_system(path: Path) -> Path:
+    """The mount point of the file system that holds ``path`` (or would hold it: its nearest existing parent)."""
+    here = Path(os.path.abspath(path))
+    here = next((p for p in (here, *here.parents) if p.exists()), Path("/"))
+    device = here.stat().st_dev
+    while here.parent != here and here.parent.stat().st_dev == device:
+        here = here.parent
+    return here
+
+
 def disk_error(path: Path, err: OSError) -> InputError | OSError:
-    """``err`` as one line naming ``path`` when it is a full disk or a refused permission, else ``err``."""
+    """``err`` as one line naming the file (``err.filename``, else ``path``) when it is a full disk or a refused
+    permission, and for a full or read-only disk the file system that holds it; else ``err``."""
     if err.errno not in DISK_ERRNOS:
         return err
-    return DiskError(f"{err.filename or path}: {err.strerror or os.strerror(err.errno or 0)}"
+    name = err.filename or path
+    where = f" on the file system at {file_system(name)}" if err.errno in FULL_ERRNOS else ""
+    return DiskError(f"{name}: {err.strerror or os.strerror(err.errno or 0)}{where}"
                      " (cannot write it: free space, or choose a writable directory)")
 
 

@@ -7,8 +7,6 @@ by SIGINT, 143 by SIGTERM (finished work is kept: rerunning the same command res
 
 from __future__ import annotations
 
-import logging
-import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -24,8 +22,9 @@ from graspal.config import root_config, store
 from graspal.errors import InputError
 from graspal.help import options_text, plugins_text
 from graspal.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, plugin_options, stages
-from graspal.rundir import check_dir
+from graspal.job_dirs import check_job_dir, check_output_dirs, write_record
 from graspal.schema import store_options
+from graspal.signals import Interrupted, raise_interrupted
 
 STAGES = stages()  # graspal's and third parties', in pipeline order
 OPTIONS = plugin_options()  # likewise: every option of the plugin groups
@@ -58,15 +57,15 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
     """Run the chosen stages into this job's output directory."""
     from graspal.orchestrator import run_pipeline
 
-    for name in ("lightning.pytorch", "lightning.fabric"):  # their INFO lines (GPU available: …) are noise here
-        logging.getLogger(name).setLevel(logging.WARNING)
     hc = HydraConfig.get()
     root = Path(hc.runtime.output_dir)
     multirun = hc.mode == RunMode.MULTIRUN
     try:
         options = {g: c for g, c in hc.runtime.choices.items() if g in PLUGIN_GROUPS and isinstance(c, str)}
+        check_job_dir(root, Path(hc.sweep.dir) if multirun else None)
         results = run_pipeline(cfg, root, STAGES, backend_options(), options=options,
-                               overrides=list(hc.overrides.task), record_failure=multirun)
+                               overrides=list(hc.overrides.task), record_failure=multirun,
+                               on_planned=lambda: write_record(cfg, hc, root))
     except (InputError, OSError) as err:
         err = disk_error(root, err) if isinstance(err, OSError) else err
         if multirun or not isinstance(err, InputError):
@@ -87,30 +86,6 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
     return results
 
 
-class Interrupted(BaseException):
-    """SIGINT or SIGTERM reached the command (a BaseException, like KeyboardInterrupt: no stage catches it)."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signum)
-        self.signum, self.name = signum, signal.Signals(signum).name
-
-
-def _interrupt(signum: int, frame: Any) -> None:
-    raise Interrupted(signum)
-
-
-OUTPUT_DIRS = ("hydra.run.dir", "hydra.sweep.dir")  # Hydra creates them before graspal's code runs
-
-
-def check_output_dirs(argv: list[str]) -> None:
-    """The command line's Hydra output directories, checked before Hydra creates them (the text before a
-    ``${…}`` interpolation is checked)."""
-    for arg in argv:
-        key, _, value = arg.lstrip("+").partition("=")
-        if key in OUTPUT_DIRS and value:
-            check_dir(key, value.split("${", 1)[0] or ".", exists=False)
-
-
 def _subcommand(run: Any, argv: list[str]) -> int:
     try:
         return int(run(argv))
@@ -122,8 +97,7 @@ def _subcommand(run: Any, argv: list[str]) -> int:
 
 def main() -> None:
     """Entry point: `graspal report …` goes to the report writer, anything else to the Hydra app."""
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, _interrupt)
+    raise_interrupted()
     try:
         if len(sys.argv) > 1 and sys.argv[1] == "report":
             from graspal.report.cli import main as report_main

@@ -21,9 +21,12 @@ from lightning.pytorch.loggers import Logger
 from lightning.pytorch.loggers.csv_logs import ExperimentWriter
 
 from graspal.errors import ConfigError
+from graspal.rundir import paths_inside
+from graspal.targets import checked_class
 
 log = logging.getLogger(__name__)
 
+LOGS = "logs"  # the run's folder of loggers' files
 EXTRAS = ("tensorboard", "wandb", "mlflow")  # loggers whose package is an optional extra of graspal's
 
 
@@ -47,11 +50,13 @@ class CSVLogger(LightningCSVLogger):
         return self._experiment
 
 
-def build_loggers(nodes: Mapping[str, Any] | None, logs_dir: Path) -> list[Logger]:
+def build_loggers(nodes: Mapping[str, Any] | None, root: Path) -> list[Logger]:
     """Every logger the ``logger`` group chose (name -> node with ``_target_``), before any stage runs.
 
     A logger that cannot be built (its package missing, an unknown option) is a :class:`ConfigError`
-    naming it; a missing optional package names graspal's extra that installs it.
+    naming it; a missing optional package names graspal's extra that installs it. Its class is checked
+    before it is built, and its directories (``save_dir``; relative ones under ``<root>/logs``) must lie in
+    the run directory ``root``.
     """
     from hydra.utils import instantiate
 
@@ -59,20 +64,19 @@ def build_loggers(nodes: Mapping[str, Any] | None, logs_dir: Path) -> list[Logge
     for name, node in (nodes or {}).items():
         if node is None:  # a logger switched off: logger.csv=null
             continue
-        target = node.get("_target_") if isinstance(node, Mapping) else None
-        if target is None:
+        if not isinstance(node, Mapping) or "_target_" not in node:
             raise ConfigError(f"logger.{name}: {node!r}; expected a logger config with a _target_")
-        save_dir = Path(str(node.get("save_dir") or "."))
+        target = node["_target_"]
+        checked_class(target, f"logger.{name}", Logger, "lightning.pytorch.loggers.Logger")
+        paths = paths_inside({"save_dir": ".", **node}, f"logger.{name}", root / LOGS, root)
         log.info("logger.%s: instantiating <%s>", name, target)
         try:
-            logger = instantiate(node, save_dir=str(save_dir if save_dir.is_absolute() else logs_dir / save_dir))
+            logger = instantiate(node, **paths)
         except Exception as err:  # Hydra wraps the logger's own error (a missing package, a bad argument)
             cause = err.__cause__ or err
             hint = f"; install it with pip install 'graspal[{name}]'" if (
                 isinstance(cause, ImportError) and name in EXTRAS) else ""
             raise ConfigError(f"logger.{name} ({target}): {str(cause).strip().splitlines()[-1]}{hint}") from None
-        if not isinstance(logger, Logger):
-            raise ConfigError(f"logger.{name}: {target} is not a lightning.pytorch.loggers.Logger")
         loggers.append(logger)
     return loggers
 

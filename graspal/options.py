@@ -16,6 +16,7 @@ from dataclasses import MISSING
 from typing import Any, Mapping
 
 HELP = "help"  # the field metadata key of an option's description
+OPTION_GROUP = "graspal.configs"  # entry-point group naming lists of PluginOption (graspal.plugins reads it)
 
 
 def option(default: Any = MISSING, help: str = "") -> Any:

@@ -15,14 +15,14 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from omegaconf import DictConfig, OmegaConf
 
 from graspal import schema
 from graspal.config import FabricConfig
 from graspal.plugins import PLUGIN_GROUPS
-from graspal.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, sections_of
+from graspal.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, paths_inside, sections_of
 from graspal.stage import Stage, StageContext
 from graspal.errors import ConfigError, InputError, require
 
@@ -47,6 +47,16 @@ class Plan:
 
 def record_inputs(inputs: dict[str, Path]) -> dict[str, str]:
     return {k: str(v) for k, v in inputs.items()}
+
+
+CALLBACK_DIR = "train"  # where a callback's relative paths lie (graspal.trainer_groups.build_callbacks)
+
+
+def check_callback_paths(cfg: DictConfig, root: Path) -> None:
+    """The ``callbacks`` group's paths (a ModelCheckpoint's ``dirpath``) lie in the run directory."""
+    for name, node in (cfg.get("callbacks") or {}).items():
+        if isinstance(node, Mapping):
+            paths_inside(node, f"callbacks.{name}", root / CALLBACK_DIR, root)
 
 
 def check_plugins(cfg: DictConfig) -> None:
@@ -87,6 +97,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
             f" e.g. `graspal +backend=pybullet motivator=hybrid`"
         )
     check_plugins(cfg)
+    check_callback_paths(cfg, run.root)
     earlier = RunDir(check_dir("from_run", cfg.from_run, exists=True)) if cfg.get("from_run") else None
     if earlier is not None and not earlier.exists():
         raise ConfigError(f"from_run={str(earlier.root)!r}: not a graspal run directory (no manifest.json)")
@@ -123,7 +134,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
             )
         fingerprints[stage.name] = fp
         record = StageRecord("running", fp, sections, record_inputs(inputs))
-        done = old is not None and old.status == "done"
+        done = old is not None and run.done(stage.name) is not None  # its directory deleted: run it again
         plans.append(Plan(stage, settings, inputs, record, done, None if done else old))
     return plans
 
@@ -138,6 +149,15 @@ def threads() -> tuple[int, dict[str, str]]:
     return torch.get_num_threads(), {k: os.environ[k] for k in THREAD_ENV if k in os.environ}
 
 
+def quiet_lightning() -> None:
+    """Lightning's INFO lines (GPU available: …, a Trainer's set-up) say nothing to a graspal user: its loggers
+    at WARNING, set once it is imported (importing lightning.pytorch sets them to INFO)."""
+    import lightning.pytorch  # noqa: F401
+
+    for name in ("lightning.pytorch", "lightning.fabric"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
 def make_fabric(cfg: DictConfig, root: Path) -> Any:
     """Lightning Fabric: device placement (GPU when present), precision, seeding, and the run's loggers
     (graspal.loggers, under ``<root>/logs/``), which receive the resolved config as hyperparameters.
@@ -149,7 +169,7 @@ def make_fabric(cfg: DictConfig, root: Path) -> Any:
 
     from graspal.loggers import build_loggers, log_config
 
-    loggers = build_loggers(cfg.get("logger"), root / "logs")
+    loggers = build_loggers(cfg.get("logger"), root)
     try:
         fabric = Fabric(accelerator=cfg.fabric.accelerator, devices=1, precision=cfg.fabric.precision,
                         loggers=loggers, plugins=[LightningEnvironment()])
@@ -164,6 +184,7 @@ def make_fabric(cfg: DictConfig, root: Path) -> Any:
 def run_pipeline(
     cfg: DictConfig, root: Path, stages: Mapping[str, Stage], backend_options: list[str] | None = None, *,
     options: Mapping[str, str] | None = None, overrides: list[str] | None = None, record_failure: bool = False,
+    on_planned: Callable[[], None] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Lock the run directory, plan, then run every chosen stage that is not already done; return each
     stage's figures.
@@ -171,10 +192,13 @@ def run_pipeline(
     ``options`` (plugin group -> option chosen) and ``overrides`` are the command line's, recorded with
     each stage the run makes, so that the report names what ran as the command named it. A stage that
     fails is recorded as failed with its reason; so is a refused plan where ``record_failure`` (a sweep's
-    job, whose directory the launcher made: the report shows why it has no results).
+    job, whose directory the launcher made: the report shows why it has no results). ``on_planned`` runs
+    once everything is checked, before the first stage (the command line records its config then).
     """
     run = RunDir(check_dir("run directory", root, exists=False))
+    run.check_ours()
     with run.lock():
+        quiet_lightning()
         try:
             plans = plan(cfg, run, stages, backend_options or [])
             fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
@@ -182,6 +206,8 @@ def run_pipeline(
             if record_failure:
                 run.fail(str(err))
             raise
+        if on_planned is not None:
+            on_planned()
         return _run_stages(cfg, run, plans, fabric, options, overrides)
 
 

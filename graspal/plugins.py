@@ -15,12 +15,11 @@ from importlib.metadata import entry_points
 from typing import TYPE_CHECKING, Mapping
 
 from graspal.errors import InputError
-from graspal.options import PluginOption
+from graspal.options import OPTION_GROUP, PluginOption
 
 if TYPE_CHECKING:
     from graspal.stage import Stage
 
-OPTION_GROUP = "graspal.configs"  # entry-point group naming lists of plugin options
 STAGE_GROUP = "graspal.stages"  # entry-point group naming stage classes
 PLUGIN_GROUPS = ("backend", "controller", "network", "motivator")  # config groups whose options are plugins
 PRIMARY_CONFIG = "pkg://graspal.conf.app"  # primary config: config.yaml and experiment/

@@ -16,11 +16,12 @@ import fcntl
 import hashlib
 import json
 import os
+import typing
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -69,6 +70,29 @@ def check_dir(key: str, value: Any, *, exists: bool) -> Path:
     return path
 
 
+def check_inside(key: str, value: Any, root: Path, base: Path | None = None) -> Path:
+    """``value`` (relative: under ``base``, by default ``root``) as an absolute path inside ``root``, the run
+    or sweep directory that owns every file a run writes; refused, naming ``key``, where it resolves outside."""
+    if not isinstance(value, (str, os.PathLike)) or not str(value) or "\0" in str(value):
+        raise ConfigError(f"{key}={value!r}: expected a path inside the run directory {root}")
+    top = Path(os.path.realpath(root))
+    path = Path(os.path.realpath(Path(base or root) / value))  # links resolved: a link out of the run is outside
+    if path != top and top not in path.parents:
+        raise ConfigError(f"{key}={str(value)!r}: resolves to {path}, outside the run directory {top};"
+                          " expected a path inside it")
+    return path
+
+
+PATH_KEYS = ("save_dir", "dirpath", "dir", "log_dir", "root_dir", "default_root_dir")  # where Lightning's write
+
+
+def paths_inside(node: Mapping[str, Any], key: str, base: Path, root: Path) -> dict[str, str]:
+    """The path options (PATH_KEYS) of a logger's or callback's ``node`` as absolute paths, a relative one
+    under ``base``; refused where one resolves outside ``root``."""
+    return {k: str(check_inside(f"{key}.{k}", v, root, base)) for k, v in node.items()
+            if k in PATH_KEYS and v is not None}
+
+
 @dataclass
 class StageRecord:
     """What the manifest keeps of one stage."""
@@ -114,6 +138,32 @@ def diff(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> list[str
     return out
 
 
+STATUSES = ("running", "done", "failed")
+RECORD_TYPES = {f.name: typing.get_origin(t) or t for f, t in
+                zip(fields(StageRecord), typing.get_type_hints(StageRecord).values())}
+
+
+def _record_problem(record: Any) -> str:
+    """What is wrong with one manifest stage record ("" when nothing is)."""
+    if not isinstance(record, dict):
+        return f"{record!r}, not a mapping"
+    missing = [k for k in ("status", "fingerprint", "config") if k not in record]
+    unknown = [k for k in record if k not in RECORD_TYPES]
+    if missing or unknown:
+        return f"{'missing' if missing else 'unknown'} key {(missing or unknown)[0]!r}"
+    if record["status"] not in STATUSES:
+        return f"status={record['status']!r}, expected one of {', '.join(STATUSES)}"
+    for key, value in record.items():
+        kind = RECORD_TYPES[key]
+        allowed = (int, float) if kind is float else (kind,)
+        if not isinstance(value, allowed) or (isinstance(value, bool) and kind is not bool):
+            return f"{key}={value!r}, expected {'a number' if kind is float else f'a {kind.__name__}'}"
+    return ""
+
+
+HYDRA_LEFTOVERS = (LOCK,)  # with Hydra's job log (*.log): what a refused or not yet started run leaves
+
+
 class RunDir:
     """A run directory and its manifest; nothing is created before a stage is written."""
 
@@ -123,6 +173,17 @@ class RunDir:
     def exists(self) -> bool:
         """Whether the directory holds a manifest: a graspal run."""
         return (self.root / MANIFEST).is_file()
+
+    def check_ours(self) -> None:
+        """Refuse a directory that is neither missing, empty nor a graspal run (another program's files)."""
+        if not self.root.is_dir() or self.exists():
+            return
+        foreign = sorted(p.name for p in self.root.iterdir() if p.name not in HYDRA_LEFTOVERS
+                         and not (p.suffix == ".log" and p.is_file()))
+        if foreign:
+            shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+            raise InputError(f"{self.root}: holds {shown} and no {MANIFEST}: neither empty nor a graspal run;"
+                             " choose a new run directory")
 
     @contextmanager
     def lock(self) -> Iterator[None]:
@@ -156,6 +217,25 @@ class RunDir:
         finally:
             os.close(fd)
 
+    def holder(self) -> str | None:
+        """The pid of another process working in the directory now (its lock is held), else None."""
+        try:
+            fd = os.open(self.root / LOCK, os.O_RDONLY)
+        except OSError:
+            return None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            pid = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            return None if pid == str(os.getpid()) else pid  # this process (a run's report stage) is not another
+        finally:
+            os.close(fd)  # a shared lock taken here goes with the descriptor
+        return None
+
+    def unfinished(self) -> list[str]:
+        """Stages recorded as running: with no process holding the directory, stopped before they finished."""
+        return [name for name, raw in self._read()["stages"].items() if raw["status"] == "running"]
+
     def stage_dir(self, stage: str) -> Path:
         path = self.root / stage
         path.mkdir(parents=True, exist_ok=True)
@@ -175,10 +255,12 @@ class RunDir:
         if version != MANIFEST_VERSION:
             raise InputError(f"{path}: manifest version {version!r}, expected {MANIFEST_VERSION}")
         stages = data.get("stages")
-        names = {f.name for f in fields(StageRecord)}
-        if not isinstance(stages, dict) or not all(
-                isinstance(r, dict) and {"status", "fingerprint", "config"} <= set(r) <= names for r in stages.values()):
+        if not isinstance(stages, dict):
             raise InputError(f"{path}: 'stages' is not a mapping of stage records; expected a graspal run's manifest")
+        for name, record in stages.items():
+            problem = _record_problem(record)
+            if problem:
+                raise InputError(f"{path}: stage {name!r}: {problem}; expected a graspal run's manifest")
         return data
 
     def record(self, stage: str) -> StageRecord | None:
@@ -199,8 +281,9 @@ class RunDir:
         self._store(data)
 
     def done(self, stage: str) -> StageRecord | None:
+        """The stage's record where it finished and its directory is still there (one deleted is not done)."""
         rec = self.record(stage)
-        return rec if rec is not None and rec.status == "done" else None
+        return rec if rec is not None and rec.status == "done" and (self.root / stage).is_dir() else None
 
     def write(self, stage: str, rec: StageRecord) -> None:
         """Store a stage's record atomically (a killed process leaves the old manifest intact)."""

@@ -4,14 +4,16 @@ A plugin is a class named by ``_target_`` in a config node. It declares its opti
 dataclass ``Config`` (typed fields, each declared with :func:`graspal.options.option` and its one-line
 description) and is constructed as ``cls(config)``. :func:`build` merges the node into that schema,
 so a wrong type or an unknown key fails with the key's full path, and runs the dataclass's
-``__post_init__``, where :func:`require` checks ranges. Each plugin option is registered in Hydra's
-ConfigStore from its Config (:func:`store_options`).
+``__post_init__``, where :func:`require` checks ranges; before it, :func:`check_numbers` refuses a float
+that is not finite (unless the Config names the field in ``may_be_infinite``) and an integer no int64 holds.
+Each plugin option is registered in Hydra's ConfigStore from its Config (:func:`store_options`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Iterable, TypeVar
+import math
+from typing import Any, Iterable, Mapping, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from hydra.utils import get_class
@@ -22,6 +24,7 @@ from graspal.errors import ConfigError, require
 from graspal.options import PluginOption
 
 T = TypeVar("T")
+INT64 = (-(2**63), 2**63 - 1)  # the integers numpy's and torch's int64 hold
 
 
 def chosen(cfg: Any, group: str) -> bool:
@@ -66,12 +69,55 @@ def to_schema(schema: type[T], node: Any, path: str) -> T:
             to_schema(nested, value, f"{path}.{name}")
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), data)
+        check_numbers(schema, OmegaConf.to_container(merged))  # before __post_init__ compares them
         obj = OmegaConf.to_object(merged)
     except OmegaConfBaseException as err:
         raise ConfigError(_describe(err, path, schema, data)) from None
     except ConfigError as err:
         raise ConfigError(f"{path}.{err}") from None
     return obj  # type: ignore[return-value]
+
+
+def _number_ok(value: Any, infinite: bool) -> bool:
+    """A float finite (or ±inf where ``infinite``), an int within int64; other values are not checked here."""
+    if isinstance(value, bool):
+        return True
+    if isinstance(value, float):
+        return math.isfinite(value) or (infinite and not math.isnan(value))
+    if isinstance(value, int):
+        return INT64[0] <= value <= INT64[1]
+    return True
+
+
+def _expected(bad: Any, infinite: bool, many: bool) -> str:
+    """What a field holding the refused number ``bad`` takes, for one value or for each of ``many``."""
+    if isinstance(bad, int):
+        return f"{'integers' if many else 'an integer'} in [{INT64[0]}, {INT64[1]}] (int64)"
+    return ("finite numbers" if many else "a finite number") + (" or inf" if infinite else "")
+
+
+def check_numbers(schema: type, values: Mapping[str, Any]) -> None:
+    """Refuse a non-finite float or an integer beyond int64 among the field ``values`` of the dataclass
+    ``schema`` (or in a list one holds), naming the field; nested dataclasses' fields are named under theirs.
+
+    A Config whose field may be infinite names it in a ``may_be_infinite`` class attribute (ALBL's
+    ``query_time=inf``: per query); NaN is refused everywhere. An instance is checked as
+    ``check_numbers(type(config), dataclasses.asdict(config))``.
+    """
+    infinite = getattr(schema, "may_be_infinite", ())
+    for name, value in values.items():
+        nested = _nested(schema, name)
+        if nested is not None and isinstance(value, Mapping):
+            try:
+                check_numbers(nested, value)
+            except ConfigError as err:
+                raise ConfigError(f"{name}.{err}") from None
+            continue
+        many = isinstance(value, (list, tuple))
+        whole = name in infinite
+        bad = [item for item in (value if many else [value]) if not _number_ok(item, whole)]
+        if bad:
+            raise ConfigError(f"{name}={value!r}: expected {_expected(bad[0], whole, many)}")
 
 
 def plugin_class(node: Any, path: str) -> type:

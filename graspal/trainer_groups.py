@@ -6,13 +6,17 @@ from __future__ import annotations
 
 import inspect
 import logging
+import math
+from pathlib import Path
 from typing import Any, Mapping
 
 import lightning as L
-from hydra.utils import get_class, instantiate
+from hydra.utils import instantiate
 from lightning.fabric.utilities.exceptions import MisconfigurationException
 
 from graspal.errors import ConfigError, require
+from graspal.rundir import paths_inside
+from graspal.targets import checked_class
 from graspal.training.trainer import OWNED, TrainerFactory, build_trainer
 
 log = logging.getLogger(__name__)
@@ -22,14 +26,18 @@ def trainer_factory(options: Mapping[str, Any]) -> TrainerFactory:
     """The Trainer ``options`` describe (``_target_``: lightning.pytorch.Trainer or a subclass), waiting for
     graspal's own settings; options that are nodes with a ``_target_`` (a profiler) are instantiated too."""
     target = options.get("_target_")
-    try:
-        cls = get_class(str(target))
-    except Exception:  # Hydra's error for a path that does not import
-        cls = None
-    if not (isinstance(cls, type) and issubclass(cls, L.Trainer)):
-        raise ConfigError(f"trainer._target_={target!r}: expected lightning.pytorch.Trainer or a subclass")
+    checked_class(target, "trainer", L.Trainer, "lightning.pytorch.Trainer")
     log.info("trainer: instantiating <%s>", target)
     return instantiate(options, _partial_=True, _convert_="all")
+
+
+INT_MAX = 2**63 - 1  # what torch and Lightning hold in an integer
+MAX_EPOCHS = 10**6
+
+
+def _count(value: Any) -> bool:
+    """A positive int (not a bool: ``trainer.max_epochs=true`` is no number of epochs)."""
+    return isinstance(value, int) and not isinstance(value, bool) and value > 0
 
 
 def check_trainer(options: Mapping[str, Any] | None) -> None:
@@ -43,27 +51,38 @@ def check_trainer(options: Mapping[str, Any] | None) -> None:
             raise ConfigError(f"trainer.{key}: set by graspal ({OWNED[key]})")
         if key != "_target_" and key not in arguments:
             raise ConfigError(f"trainer.{key}: not an argument of {options['_target_']}")
+    for key, value in options.items():
+        numbers = value if isinstance(value, (list, tuple)) else [value]
+        require(all(math.isfinite(v) for v in numbers if isinstance(v, float)), f"trainer.{key}", value,
+                "finite numbers")
+        require(all(abs(v) <= INT_MAX for v in numbers if isinstance(v, int)), f"trainer.{key}", value,
+                f"integers of at most {INT_MAX}")
     epochs, steps = options.get("max_epochs"), options.get("log_every_n_steps", 50)
-    require(isinstance(epochs, int) and epochs > 0, "trainer.max_epochs", epochs, "a positive number of epochs")
-    require(isinstance(steps, int) and steps > 0, "trainer.log_every_n_steps", steps, "a positive integer")
+    require(_count(epochs) and epochs <= MAX_EPOCHS, "trainer.max_epochs", epochs,
+            f"a positive number of epochs, at most {MAX_EPOCHS:,}")
+    require(_count(steps), "trainer.log_every_n_steps", steps, "a positive integer")
     try:
         build_trainer(make, [], [], None)
     except (TypeError, ValueError, RuntimeError, MisconfigurationException) as err:
         raise ConfigError(f"trainer: {str(err).strip().splitlines()[0]}") from None
 
 
-def build_callbacks(nodes: Mapping[str, Any] | None) -> list[L.Callback]:
-    """The callbacks the ``callbacks`` group chose (name -> node with ``_target_``; a null node is left out)."""
+def build_callbacks(nodes: Mapping[str, Any] | None, out: Path | None = None) -> list[L.Callback]:
+    """The callbacks the ``callbacks`` group chose (name -> node with ``_target_``; a null node is left out),
+    each class checked before it is built; with ``out`` (the train stage's directory), their relative paths
+    lie under it (the orchestrator has checked that every path lies in the run)."""
     callbacks = []
     for name, node in (nodes or {}).items():
         if node is None:
             continue
-        log.info("callbacks.%s: instantiating <%s>", name, node.get("_target_"))
+        if not isinstance(node, Mapping) or "_target_" not in node:
+            raise ConfigError(f"callbacks.{name}: {node!r}; expected a callback config with a _target_")
+        checked_class(node["_target_"], f"callbacks.{name}", L.Callback, "lightning.pytorch.Callback")
+        paths = paths_inside(node, f"callbacks.{name}", out, out.parent) if out is not None else {}
+        log.info("callbacks.%s: instantiating <%s>", name, node["_target_"])
         try:
-            callback = instantiate(node)
+            callback = instantiate(node, **paths)
         except Exception as err:  # Hydra wraps the callback's own error
             raise ConfigError(f"callbacks.{name}: {str(err.__cause__ or err).strip().splitlines()[-1]}") from None
-        if not isinstance(callback, L.Callback):
-            raise ConfigError(f"callbacks.{name}: {node.get('_target_')} is not a lightning.pytorch.Callback")
         callbacks.append(callback)
     return callbacks

@@ -10,12 +10,14 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
+import numpy as np
 import pytest
 
 from graspal.errors import InputError
 
-NOISE = re.compile(r"^(pybullet build time|argv\[0\]=|\[\d{4}-\d\d-\d\d [^]]*\]\[|\S+: +\d+%\|)|srun")  # banners, logs, bars
+NOISE = re.compile(r"^(pybullet build time|argv\[0\]=|\[\d{4}-\d\d-\d\d [^]]*\]\[|[^:|]+: +\d+%\|)|srun")  # banners, logs, bars
 
 
 def refusal(err: BaseException, *names: str) -> str:
@@ -111,3 +113,28 @@ def copy_run(src: Path, dst: Path) -> Path:
     """A copy of a run directory, to damage without touching the shared one."""
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".graspal.lock"))
     return dst
+
+
+def label_copy(collected: Path, tmp_path: Path) -> Path:
+    """A run holding a copy of the collected run's manifest and label stage, to damage."""
+    earlier = tmp_path / "earlier"
+    shutil.copytree(collected / "label", earlier / "label")
+    shutil.copy(collected / "manifest.json", earlier / "manifest.json")
+    return earlier
+
+
+def replace_array(path: Path, name: str, change: Callable[[np.ndarray], np.ndarray]) -> None:
+    """Rewrite the .npz ``path`` with its array ``name`` replaced by ``change(array)``."""
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data}
+    arrays[name] = change(arrays[name])
+    with path.open("wb") as f:
+        np.savez(f, **arrays)
+
+
+def started_run(path: Path) -> Path:
+    """``path`` as a graspal run directory that no stage has finished (a manifest with no stage in it), for a
+    test to plant files in, as a stopped run would have left them."""
+    path.mkdir(parents=True, exist_ok=True)
+    (path / "manifest.json").write_text('{"version": 1, "stages": {}}')
+    return path

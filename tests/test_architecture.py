@@ -21,9 +21,9 @@ FLOORS: dict[str, tuple[str, ...]] = {
     # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
     # the pool and its candidates, the errors of bad input, how an option is declared, progress bars, the
     # run's artifacts (each file's path, writer and checked reader), files replaced whole (unique temporary
-    # names, full-disk errors).
+    # names, full-disk errors), the command's signals.
     "ground": ("graspal.errors", "graspal.options", "graspal.trial", "graspal.samples", "graspal.pool",
-               "graspal.progress", "graspal.artifacts", "graspal.atomic"),
+               "graspal.progress", "graspal.artifacts", "graspal.atomic", "graspal.signals", "graspal.dataset_identity"),
     # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
     # trials), grasp networks, MCAP recording, labelling trials into samples.
     "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",
@@ -40,7 +40,8 @@ FLOORS: dict[str, tuple[str, ...]] = {
     "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.builtin_options", "graspal.help",
             "graspal.rundir", "graspal.orchestrator", "graspal.stage", "graspal.loggers", "graspal.trainer_groups",
             "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
-            "graspal.diagnostics.cli", "graspal.training.cli", "graspal.api", "graspal"),
+            "graspal.diagnostics.cli", "graspal.training.cli", "graspal.api", "graspal", "graspal.targets",
+            "graspal.job_dirs", "graspal.sweep_lock"),
 }
 ORDER = list(FLOORS)
 CONFIG_FLOOR = "run"

@@ -51,6 +51,7 @@ def test_written_files_read_back(tmp_path: Path) -> None:
     table = [ObjectRow("mug", 2, 3, 1, 1, "graspable"), ObjectRow(artifacts.TOTAL, 2, 3, 1, 1)]
     artifacts.write_novel_objects(tmp_path, table)
     assert artifacts.read_novel_objects(tmp_path) == tuple(table[:1])
+    (tmp_path / "shard-0.mcap").write_bytes(b"")  # a listing names each shard's size and hash
     artifacts.write_sources(tmp_path, [tmp_path / "shard-0.mcap"])
     assert artifacts.read_sources(tmp_path) == [tmp_path / "shard-0.mcap"]
     assert artifacts.read_objects(tmp_path) is None  # optional: a backend that states no expectations

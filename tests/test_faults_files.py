@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import torch
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
-from fault_helpers import one_line, refused
+from fault_helpers import label_copy, one_line, refused, replace_array, started_run
 
 from graspal import artifacts
 from graspal.cli import STAGES
@@ -65,7 +65,7 @@ def curve_of(run: Path) -> list[tuple]:
 @pytest.mark.parametrize("case", list(BAD_TORCH_FILES))
 def test_a_bad_state_pt_is_refused_and_the_rerun_without_it_resumes_to_the_same_curve(
         tmp_path: Path, collected: Path, queried: Path, case: str) -> None:
-    run = tmp_path / "run"
+    run = started_run(tmp_path / "run")
     (run / "query").mkdir(parents=True)
     BAD_TORCH_FILES[case](run / "query" / "state.pt")
     cfg = compose_run([*QUERY, f"from_run={collected}"])
@@ -79,7 +79,7 @@ def test_a_bad_state_pt_is_refused_and_the_rerun_without_it_resumes_to_the_same_
 
 @pytest.mark.parametrize("case", list(BAD_TORCH_FILES))
 def test_a_bad_last_ckpt_is_refused_naming_it(tmp_path: Path, collected: Path, case: str) -> None:
-    run = tmp_path / "run"
+    run = started_run(tmp_path / "run")
     (run / "train").mkdir(parents=True)
     BAD_TORCH_FILES[case](run / "train" / "last.ckpt")
     cfg = compose_run(["stages=[train]", *SMALL_TRAIN, f"from_run={collected}"])
@@ -97,14 +97,6 @@ def test_a_bad_best_ckpt_is_refused_naming_it(tmp_path: Path, case: str) -> None
     refused(lambda: network_from_checkpoint(path), str(path), "expected a checkpoint")
 
 
-def label_copy(collected: Path, tmp_path: Path) -> Path:
-    """A run holding a copy of the collected run's manifest and label stage, to damage."""
-    earlier = tmp_path / "earlier"
-    shutil.copytree(collected / "label", earlier / "label")
-    shutil.copy(collected / "manifest.json", earlier / "manifest.json")
-    return earlier
-
-
 def without(name: str) -> Callable[[Path], None]:
     def damage(path: Path) -> None:
         with np.load(path) as data:
@@ -115,13 +107,7 @@ def without(name: str) -> Callable[[Path], None]:
 
 
 def replaced(name: str, change: Callable[[np.ndarray], np.ndarray]) -> Callable[[Path], None]:
-    def damage(path: Path) -> None:
-        with np.load(path) as data:
-            arrays = {k: data[k] for k in data}
-        arrays[name] = change(arrays[name])
-        with path.open("wb") as f:
-            np.savez(f, **arrays)
-    return damage
+    return lambda path: replace_array(path, name, change)
 
 
 BAD_SAMPLES: dict[str, Callable[[Path], object]] = {
@@ -184,7 +170,7 @@ BAD_SHARDS: dict[str, Callable[[Path, Path], object]] = {  # (shard to write, a 
     "JSON": lambda p, real: p.write_text("{}"),
     "a flipped byte in a chunk": lambda p, real: p.write_bytes(
         (lambda b: b[:len(b) // 3] + bytes([b[len(b) // 3] ^ 0xFF]) + b[len(b) // 3 + 1:])(real.read_bytes())),
-    "missing": lambda p, real: None,
+    "missing": lambda p, real: shutil.copy(real, p),  # listed, then deleted (below)
 }
 
 
@@ -193,6 +179,8 @@ def test_a_bad_shard_is_refused_naming_it(tmp_path: Path, collected: Path, case:
     shard = tmp_path / "shard-0.mcap"
     BAD_SHARDS[case](shard, artifacts.read_sources(collected / "collect")[0])
     earlier = collect_copy(collected, tmp_path, [shard])
+    if case == "missing":
+        shard.unlink()
     cfg = compose_run(["+backend=pybullet", *LABEL, f"from_run={earlier}"])
     refused(lambda: run_pipeline(cfg, tmp_path / "run", STAGES), str(shard))
 
@@ -269,7 +257,7 @@ def test_a_failed_sweep_job_shows_in_the_report_with_its_reason(tmp_path: Path, 
     refused_job.mkdir()
     bad = compose_run([*QUERY, f"from_run={collected}", "query.budget=5"])
     reason = refused(lambda: run_pipeline(bad, refused_job, STAGES, record_failure=True), "query.budget")
-    (failed_job / "query").mkdir(parents=True)
+    (started_run(failed_job) / "query").mkdir(parents=True)
     (failed_job / "query" / "state.pt").write_bytes(b"garbage")
     refused(lambda: run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), failed_job, STAGES), "state.pt")
     problems = load_sweep([refused_job, failed_job]).problems

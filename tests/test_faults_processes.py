@@ -23,6 +23,7 @@ from fault_helpers import (
     refused,
     said,
     start,
+    started_run,
     wait_for,
 )
 from test_pybullet_backend import fingerprint
@@ -183,7 +184,7 @@ def test_a_read_only_run_directory_is_refused_before_any_work(tmp_path: Path) ->
 
 
 def test_a_read_only_stage_directory_gives_one_line_naming_the_file(tmp_path: Path, collected: Path) -> None:
-    run = tmp_path / "run"
+    run = started_run(tmp_path / "run")
     (run / "label").mkdir(parents=True)
     out = in_namespace(f"mount --bind {run}/label {run}/label && mount -o remount,bind,ro {run}/label && exec"
                        f" {GRASPAL} stages=[label] label.train_frames=6 from_run={collected}"

@@ -31,6 +31,10 @@ query:
   evaluation_size: 32
 
 hydra:
+  output_subdir: null        # graspal writes the job's record (.hydra/) once the run is accepted
+  callbacks:
+    graspal_sweep:           # one sweep at a time in a sweep directory
+      _target_: graspal.sweep_lock.SweepLock
   job:
     name: graspal
     chdir: false

@@ -22,6 +22,7 @@ LOOKAHEADS = ("full", "head")
 ADVICE = ("all", "drawn")  # ALBL: which arms score U_s each query
 FLOOR = "floor"  # curve.csv's arm of a query ALBL drew from its uniform floor, not from an arm
 ARM_NAME = re.compile(r"[a-z][a-z0-9_]*")  # an arm's name is what curve.csv's arm column holds
+MAX_DRAWS = 10_000  # MEDO's passes N and MEIN's draws N_ε per candidate (the papers': 30), each held in memory
 
 
 @dataclass
@@ -58,7 +59,7 @@ class MCDropoutConfig(ImplementedConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        require(self.passes > 0, "passes", self.passes, "a positive number of dropout passes N")
+        require(0 < self.passes <= MAX_DRAWS, "passes", self.passes, f"a number of dropout passes N in 1..{MAX_DRAWS}")
 
 
 @dataclass
@@ -72,7 +73,7 @@ class InputNoiseConfig(ImplementedConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        require(self.samples > 0, "samples", self.samples, "a positive number of noise draws N_ε")
+        require(0 < self.samples <= MAX_DRAWS, "samples", self.samples, f"a number of noise draws N_ε in 1..{MAX_DRAWS}")
         require(len(self.radius) == GOAL_SIZE and all(r >= 0 for r in self.radius), "radius", self.radius,
                 f"{GOAL_SIZE} non-negative numbers r_i, one per element of g")
 
@@ -92,6 +93,7 @@ def default_arms() -> dict[str, Any]:
 class ALBLConfig:
     """ALBL's options (graspal.motivators.albl): its arms, the Q_t it plays for, EXP4.P's floor, who advises."""
 
+    may_be_infinite: ClassVar[tuple[str, ...]] = ("query_time",)  # graspal.schema.check_numbers: inf is Q_A
     arms: dict[str, Any] = option(
         {}, "name -> a motivator's plugin node (_target_ and its options); empty: ME, MEDO, MEIN, Hybrid "
         "(lookahead=head), Random")

@@ -13,6 +13,11 @@ from graspal.trial import GOAL_SIZE
 
 # 001 Fig. 9: (filters, kernel, stride) of the five conv layers; conv_n stacks the first n.
 CONV_STACK: tuple[tuple[int, int, int], ...] = ((16, 8, 4), (32, 4, 2), (32, 4, 2), (32, 2, 1), (32, 2, 1))
+MAX_SIDE = 4096  # px: a depth image's height or width (the Xtion's is 160×120 or 640×480)
+MAX_WEIGHTS = 2**28  # the hidden layer's weights (1 GiB of float32): 001's conv1 on 160×120 has 4.6 M
+SCALE = (1e-6, 1e6)  # an input's scale: beyond it the scaled float32 inputs vanish or overflow
+OFFSET = 1e6  # |offset| of an input, in its units
+DEPTH_SPAN = 1e-3  # m: the least depth_max − depth_min (depth is scaled by its inverse)
 
 
 def conv_output(size: int, kernel: int, stride: int) -> int:
@@ -56,12 +61,17 @@ class ProbeConfig:
                 "[length along x, height along z] in metres, both ≥ 0")
         require(len(self.grid) == 2 and all(isinstance(n, int) and n >= 1 for n in self.grid), "grid", self.grid,
                 "[probes along x, probes along z], each a positive integer")
-        require(self.scale > 0, "scale", self.scale, "a positive depth in metres")
+        require(in_scale(self.scale), "scale", self.scale, f"a depth in [{SCALE[0]:g}, {SCALE[1]:g}] m")
 
     @property
     def count(self) -> int:
         """Probes per goal: the head's extra inputs when enabled."""
         return self.grid[0] * self.grid[1] if self.enabled else 0
+
+
+def in_scale(value: float) -> bool:
+    """Whether ``value`` is an input scale the network's float32 inputs hold (SCALE)."""
+    return SCALE[0] <= value <= SCALE[1]
 
 
 @dataclass
@@ -90,16 +100,27 @@ class ConvNetConfig:
     def __post_init__(self) -> None:
         require(1 <= self.conv_layers <= len(CONV_STACK), "conv_layers", self.conv_layers,
                 f"an integer in 1..{len(CONV_STACK)} (001 Fig. 9 uses 1, 3, 5)")
-        require(self.input_height > 0, "input_height", self.input_height, "a positive number of pixels")
-        require(self.input_width > 0, "input_width", self.input_width, "a positive number of pixels")
+        for key in ("input_height", "input_width"):
+            require(0 < getattr(self, key) <= MAX_SIDE, key, getattr(self, key), f"a number of pixels in 1..{MAX_SIDE}")
         _, h, w = trunk_shapes(self.conv_layers, self.input_height, self.input_width)[-1]
         require(h > 0 and w > 0, "input_height/input_width", (self.input_height, self.input_width),
                 f"an image large enough for {self.conv_layers} conv layers (the last would be {h}×{w})")
         require(self.hidden > 0, "hidden", self.hidden, "a positive number of units")
+        weights = (h * w * CONV_STACK[self.conv_layers - 1][0] + self.probes.count + GOAL_SIZE + 1) * self.hidden
+        require(weights <= MAX_WEIGHTS, "hidden", self.hidden,
+                f"a hidden layer of at most {MAX_WEIGHTS} weights (this one would hold {weights} on "
+                f"{self.input_height}×{self.input_width} images)")
         require(0.0 <= self.dropout < 1.0, "dropout", self.dropout, "a probability in [0, 1)")
         require(np.isfinite(self.depth_fill), "depth_fill", self.depth_fill, "a finite depth in metres")
-        require(self.depth_min < self.depth_max, "depth_max", self.depth_max, f"> depth_min={self.depth_min}")
+        require(self.depth_min >= 0, "depth_min", self.depth_min, "a depth ≥ 0 m")
+        require(self.depth_max - self.depth_min >= DEPTH_SPAN, "depth_max", self.depth_max,
+                f"≥ depth_min + {DEPTH_SPAN} m = {self.depth_min + DEPTH_SPAN:g}")
         for key, values in (("goal_offset", self.goal_offset), ("goal_scale", self.goal_scale)):
             require(len(values) == GOAL_SIZE, key, values, f"{GOAL_SIZE} numbers, one per element of g")
-        require(all(v > 0 for v in self.goal_scale), "goal_scale", self.goal_scale, "positive scales")
-        require(self.head_scale > 0, "head_scale", self.head_scale, "a positive scale")
+        require(all(map(in_scale, self.goal_scale)), "goal_scale", self.goal_scale,
+                f"scales in [{SCALE[0]:g}, {SCALE[1]:g}], g's units per unit")
+        require(in_scale(self.head_scale), "head_scale", self.head_scale,
+                f"a scale in [{SCALE[0]:g}, {SCALE[1]:g}] rad per unit")
+        for key, values in (("goal_offset", self.goal_offset), ("head_offset", [self.head_offset])):
+            require(all(abs(v) <= OFFSET for v in values), key, getattr(self, key),
+                    f"offsets within ±{OFFSET:g}")

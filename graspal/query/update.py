@@ -16,7 +16,7 @@ import torch
 
 from graspal.networks.base import GraspNetwork
 from graspal.pool import Pool
-from graspal.training.step import optimizer, train_step
+from graspal.training.step import optimizer, require_finite_weights, train_step
 
 
 class Update(Protocol):
@@ -33,11 +33,12 @@ class Update(Protocol):
 
 
 class TorchUpdate:
-    """``steps`` optimiser steps, each on a minibatch of L drawn without replacement (all of L when small)."""
+    """``steps`` optimiser steps, each on a minibatch of L drawn without replacement (all of L when small);
+    weights that went non-finite stop the episode (:class:`graspal.training.step.Diverged`, naming ``query.lr``)."""
 
     def __init__(self, network: GraspNetwork, optimizer_name: str, lr: float, minibatch: int) -> None:
         self.optimizer = optimizer(optimizer_name, lr, network.parameters())
-        self.minibatch = minibatch
+        self.lr, self.minibatch = lr, minibatch
 
     def __call__(self, network: GraspNetwork, pool: Pool, labelled: np.ndarray, steps: int,
                  generator: torch.Generator) -> None:
@@ -49,6 +50,8 @@ class TorchUpdate:
             batch = batch.to(pool.y.device)
             train_step(network, self.optimizer, (pool.z[batch], pool.g[batch], pool.s[batch]), pool.y[batch],
                        generator)
+        if steps:
+            require_finite_weights(network, "query", f"in an update on |L| = {len(rows)}", "query.lr", self.lr)
 
     def state_dict(self) -> dict[str, Any]:
         return self.optimizer.state_dict()

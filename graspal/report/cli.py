@@ -4,6 +4,7 @@ recorded runs."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -35,8 +36,9 @@ def main(argv: list[str]) -> int:
         return 2
     out = args.out or args.dirs[0] / "report"
     times = args.query_times or [30.0, 1.0]
-    if any(t < 0 for t in times):
-        print(f"graspal report: --query-time {times}: expected non-negative seconds", file=sys.stderr)
+    bad = [t for t in times if not (math.isfinite(t) and t >= 0)]
+    if bad:
+        print(f"graspal report: --query-time {bad[0]}: expected finite non-negative seconds", file=sys.stderr)
         return 2
     path = write_report(args.dirs, out, times, test=args.test, count_update=args.count_update)
     print(f"graspal report: {path} (and {path.with_suffix('.html').name}, figures and CSVs beside it)")

@@ -68,7 +68,7 @@ class Problem:
     """A run the report could not use, and why."""
 
     path: Path
-    status: str  # "missing", "failed" or "partial"
+    status: str  # "missing", "failed", "partial", "running" (a process works in it) or "stopped" (killed)
     reason: str
 
 
@@ -89,14 +89,15 @@ def _natural(path: Path) -> tuple[tuple[int, int | str], ...]:
 def expand_multirun(path: Path) -> list[Path]:
     """Job dirs under ``path``: itself if it holds ``.hydra/`` or a manifest, else every such directory below it.
 
-    Sorted naturally (``2`` before ``10``); a job dir's own subdirectories are not searched.
+    Sorted naturally (``2`` before ``10``); a job dir's own subdirectories are not searched, nor are links
+    followed (a link to a folder above would count its jobs again, or loop).
     """
     path = Path(path)
     if (path / ".hydra").is_dir() or RunDir(path).exists():
         return [path]
     if not path.is_dir():
         return []
-    jobs = [job for sub in path.iterdir() if sub.is_dir() and not sub.name.startswith(".")
+    jobs = [job for sub in path.iterdir() if sub.is_dir() and not sub.is_symlink() and not sub.name.startswith(".")
             for job in expand_multirun(sub)]
     return sorted(jobs, key=lambda p: _natural(p.relative_to(path)))
 
@@ -186,6 +187,8 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     metrics while its ``query/`` or ``train/`` directory exists (the stage started, never finished).
     *partial*: a curve with fewer queries than the longest; left out of every comparison.
     *failed*: a job whose manifest records why it failed, or a file that cannot be read, with the reason.
+    *running*: a process holds the job's directory (its files are not read). *stopped*: a stage began and
+    never ended, and no process holds the directory (killed): rerunning its command resumes it.
     """
     dirs = [Path(d) for d in run_dirs]
     files = (CURVE, METRICS, NOVEL_OBJECTS)
@@ -194,12 +197,20 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     query: list[QueryRun] = []
     train: list[TrainRun] = []
     for d in dirs:
+        holder = RunDir(d).holder()
+        if holder is not None:
+            problems.append(Problem(d, "running", f"process {holder} is working in it"))
+            continue
         try:
-            failures = RunDir(d).failures()
+            failures, stopped = RunDir(d).failures(), RunDir(d).unfinished()
         except InputError as err:
-            failures = [str(err)]
+            failures, stopped = [str(err)], []
         if failures:  # a job that failed: its reason, not the files it lacks
             problems.append(Problem(d, "failed", "; ".join(failures)))
+        elif stopped:
+            problems.append(Problem(d, "stopped", f"stage {stopped[0]} began and did not end (killed or"
+                                    " interrupted): rerun its command to resume it"))
+            failures = stopped
         for a in files:
             expected = (d.parent, a) in had or (a is not NOVEL_OBJECTS and a.of_run(d).parent.is_dir())
             if expected and not failures and not a.of_run(d).is_file():

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from graspal import atomic
 from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
 from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
 from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
@@ -18,6 +19,7 @@ from graspal.report import figures
 from graspal.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
 from graspal.report.tables import NOVEL_COLUMNS, Csv, novel_objects, table1, table2
+from graspal.rundir import RunDir
 from graspal.trial import SPLIT_NAMES
 
 # 000's motivators in its tables' order, with its abbreviations; other motivators follow, by name.
@@ -318,6 +320,10 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         jobs = expand_multirun(d)
         for job in jobs:
             unique.setdefault(os.path.abspath(job), job)
+        sweeping = RunDir(d).holder() if jobs != [d] else None
+        if sweeping is not None:
+            strays.append(Problem(d, "running", f"the sweep is still running (process {sweeping}): the jobs it"
+                                  " has not started yet are not listed"))
         if not jobs:
             reason = f"{d}: no manifest.json or .hydra/ in it or below it; expected a graspal run or multirun dir"
             strays.append(Problem(d, "failed", reason))
@@ -350,5 +356,5 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     rep.files[MARKDOWN] = to_markdown(rep.blocks).encode("utf-8")
     rep.files[HTML] = to_html(rep.blocks, TITLE).encode("utf-8")
     for file, data in rep.files.items():
-        (out_dir / file).write_bytes(data)
+        atomic.write_bytes(out_dir / file, data)  # a full disk leaves the old file or none, never a cut one
     return out_dir / MARKDOWN

@@ -36,6 +36,9 @@ from graspal.trial import NOVEL_SPLITS, trial_seed
 log = logging.getLogger(__name__)
 
 
+MAX_TRIALS = 10**7  # about four robot-years at 000's 12 s a trial: more is a typo, not an experiment
+
+
 @dataclass
 class CollectConfig:
     """collect: run trials on the backend and record them to MCAP (Wong et al. 2016 §II-C, Takahashi et al. 2018 §IV-C)."""
@@ -51,7 +54,7 @@ class CollectConfig:
         1, "K parallel workers, one backend client and one MCAP shard each; 0: one per core (at most the backend's)")
 
     def __post_init__(self) -> None:
-        require(self.trials > 0, "trials", self.trials, "a positive number of trials")
+        require(0 < self.trials <= MAX_TRIALS, "trials", self.trials, f"a positive number of trials, at most {MAX_TRIALS:,}")
         require(0.0 <= self.novel_fraction < 1.0, "novel_fraction", self.novel_fraction, "a fraction in [0, 1)")
         require(bool(self.novel_splits) and set(self.novel_splits) <= set(NOVEL_SPLITS)
                 and len(set(self.novel_splits)) == len(self.novel_splits), "novel_splits", self.novel_splits,

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from graspal import artifacts, schema
+from graspal import artifacts, atomic, schema
 from graspal.artifacts import CurveRow
 from graspal.errors import require
 from graspal.progress import progress, show
@@ -59,6 +59,8 @@ class Query(Stage):
         train, test = (artifacts.read_samples(ctx.inputs["label"], split) for split in ("train", settings.test_set))
         seed = int(ctx.cfg.seed)
         network = ctx.plugin("network", seed=seed).to(ctx.fabric.device)
+        for samples, split in ((train, "train"), (test, settings.test_set)):
+            samples.require_depth_size(network.input_size, f"query: {artifacts.SAMPLES[split].at(ctx.inputs['label'])}")
         probe_check(network, ctx.inputs["label"])
         motivator = ctx.plugin("motivator")
         live = is_live(ctx.cfg, settings)
@@ -104,6 +106,6 @@ class Query(Stage):
             "test_set": settings.test_set,
         }
         artifacts.write_query_summary(ctx.out, summary)
-        (ctx.out / "curve.png").write_bytes(episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))
+        atomic.write_bytes(ctx.out / "curve.png", episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))
         return {k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s",
                                         "mean_update_s")}

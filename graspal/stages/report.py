@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from graspal.evaluation.significance import TESTS
@@ -42,7 +41,8 @@ class Report(Stage):
         from graspal.report import write_report  # matplotlib: loaded when the stage runs
 
         settings: ReportConfig = ctx.settings
-        runs = sorted({str(path.parent) for path in ctx.inputs.values()}) or [str(ctx.run.root)]
-        path = write_report([Path(r) for r in runs], ctx.out, settings.query_times, test=settings.test,
+        made = ctx.inputs.get("query", ctx.inputs.get("train"))  # the query's run (its train may be from_run's)
+        run = made.parent if made is not None else ctx.run.root
+        path = write_report([run], ctx.out, settings.query_times, test=settings.test,
                             count_update=settings.count_update)
         return {"report": str(path)}

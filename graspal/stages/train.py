@@ -75,7 +75,7 @@ class Train(Stage):
         probe_check(network, label)
         inputs, warnings = input_check(network, train)
         result = fit(network, train, novel["val"], settings, ctx.out, seed, trainer=trainer_factory(ctx.cfg.trainer),
-                     loggers=ctx.fabric.loggers, callbacks=build_callbacks(ctx.cfg.get("callbacks")))
+                     loggers=ctx.fabric.loggers, callbacks=build_callbacks(ctx.cfg.get("callbacks"), ctx.out))
         load_weights(network, result.best_checkpoint)
         expected = artifacts.read_objects(label)
 

@@ -4,23 +4,29 @@ A Lightning checkpoint written by :func:`graspal.training.fit.fit` holds, beside
 ``"graspal"`` record of plain types: the network's class (``target``), its resolved config and
 ``signature()``, the train config, the seed and the per-epoch history. Loading into a network whose
 signature differs (another architecture, input size or input scaling) fails naming each difference.
+A checkpoint names its network's class, but only a registered network plugin (graspal.plugins) is built
+from one: no other name is imported. Checkpoints and other torch files are written whole (:func:`save_plain`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib
+import io
 import pickle
 import typing
 import warnings
 import zipfile
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
 import torch
 from torch import nn
 
+from graspal import atomic
 from graspal.errors import InputError
+from graspal.options import OPTION_GROUP, PluginOption
 
 FORMAT = 1  # version of the "graspal" record inside checkpoints
 PREFIX = "network."  # GraspModule holds the network as ``self.network``
@@ -69,6 +75,14 @@ def load_plain(path: Path, expected: str, error: type[InputError] = InputError) 
         raise error(f"{path}: not a torch file ({type(err).__name__}); {expected}") from None
 
 
+def save_plain(path: Path, data: Any) -> None:
+    """``torch.save`` of ``data`` into memory, then written whole to ``path`` (graspal.atomic): a kill or a full
+    disk leaves the old file or none, and a full disk is one line naming the file and its file system."""
+    buffer = io.BytesIO()
+    torch.save(data, buffer)
+    atomic.write_bytes(path, buffer.getvalue())
+
+
 def load_checkpoint(path: Path) -> dict:
     """The checkpoint dict, loaded with ``weights_only=True`` onto the CPU; fails unless graspal wrote it."""
     path = Path(path)
@@ -112,15 +126,46 @@ def recorded_config(schema: type, data: dict) -> Any:
                      and isinstance(value, dict) else value for key, value in data.items()})
 
 
+def registered_networks() -> list[str]:
+    """The classes of the installed network options, by dotted path: those the entry points of
+    :data:`OPTION_GROUP` declare (graspal's own and third parties'; graspal.plugins checks each list)."""
+    return sorted({o.target for ep in entry_points(group=OPTION_GROUP) for o in ep.load()
+                   if isinstance(o, PluginOption) and o.group == "network"})
+
+
+def _imported(target: str) -> type:
+    module, _, name = target.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+def network_class(path: Path, target: Any) -> type:
+    """The class of the network plugin ``target`` (a checkpoint's record: the class's own module and name), refused
+    unless it is one of :func:`registered_networks` or the class one of them names (a plugin may register a class
+    its package re-exports); only registered targets are imported, never ``target`` itself."""
+    registered = registered_networks()
+    if target in registered:
+        return _imported(target)
+    found = [cls for cls in map(_imported, registered) if f"{cls.__module__}.{cls.__qualname__}" == target]
+    if not found:
+        raise CheckpointError(f"{path}: records network {target!r}, not a registered network plugin; expected one"
+                              f" of {', '.join(registered)}")
+    return found[0]
+
+
 def network_from_checkpoint(path: Path) -> nn.Module:
-    """Rebuild the network a checkpoint records (class and config, its ``Config`` of plain fields and nested
-    dataclasses) and load its weights."""
+    """Rebuild the network a checkpoint records (a registered network plugin and its ``Config`` of plain fields
+    and nested dataclasses) and load its weights."""
     checkpoint = load_checkpoint(path)
     record = checkpoint["graspal"]["network"]
-    if record["config"] is None:
-        raise CheckpointError(f"{path}: network {record['target']} recorded no config; build it and use load_weights")
-    module, _, name = record["target"].rpartition(".")
-    cls = getattr(importlib.import_module(module), name)
-    network = cls(recorded_config(cls.Config, record["config"]))
-    network.load_state_dict(_weights(checkpoint))
+    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
+        target = record.get("target") if isinstance(record, dict) else None
+        raise CheckpointError(f"{path}: network {target!r} recorded no config; build it and use load_weights")
+    cls = network_class(path, record.get("target"))
+    try:
+        network = cls(recorded_config(cls.Config, record["config"]))
+        network.load_state_dict(_weights(checkpoint))
+    except (TypeError, ValueError, RuntimeError) as err:  # a config or weights the class does not take
+        reason = next((line.strip() for line in str(err).splitlines() if line.strip()), type(err).__name__)
+        raise CheckpointError(f"{path}: its network {record['target']} cannot be rebuilt ({reason}); expected a"
+                              " checkpoint graspal's training wrote") from None
     return network

@@ -183,6 +183,8 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         raise InputError("fit: the validation set is empty")
     if len(train) == 0:
         raise InputError("fit: the training set is empty")
+    for samples, what in ((train, "fit: the training samples"), (val, "fit: the validation samples")):
+        samples.require_depth_size(network.input_size, what)
     lightning = build_trainer(trainer, loggers, [*callbacks, Epochs(out_dir, config)], out_dir)
     epochs = lightning.max_epochs
     if not (isinstance(epochs, int) and epochs > 0):

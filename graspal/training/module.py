@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import lightning as L
 import torch
 import torch.nn.functional as F
@@ -9,7 +11,7 @@ from torch import nn
 
 from graspal.training.checkpoint import FORMAT
 from graspal.training.config import OptimizerConfig
-from graspal.training.step import build_optimizer
+from graspal.training.step import Diverged, build_optimizer
 from graspal.training.data import DROPOUT, MIRROR, derive_seed
 
 
@@ -72,7 +74,10 @@ class GraspModule(L.LightningModule):
         if self.mirror is not None:
             z = mirrored(z, torch.rand(len(z), generator=self.mirror) < 0.5)
         loss = F.cross_entropy(self.network(z, g, s, self.generator), y, weight=self.class_weights)
-        self._train += torch.tensor([loss.item() * len(y), len(y)], dtype=torch.float64)
+        value = loss.item()
+        if not math.isfinite(value):
+            self.diverged(f"at epoch {self.current_epoch + 1}, step {batch_idx + 1} (loss {value})")
+        self._train += torch.tensor([value * len(y), len(y)], dtype=torch.float64)
         self.log_dict({"train_loss_step": loss, "epoch": float(self.current_epoch + 1)}, on_step=True,
                       on_epoch=False, batch_size=len(y))
         return loss
@@ -90,6 +95,8 @@ class GraspModule(L.LightningModule):
     def on_validation_epoch_end(self) -> None:
         """One history row per epoch: validation runs after the epoch's last training batch."""
         loss_sum, correct, n = self._val.tolist()
+        if not math.isfinite(loss_sum):  # the epoch's last step: before best.ckpt or last.ckpt could keep it
+            self.diverged(f"in epoch {self.current_epoch + 1} (validation loss {loss_sum})")
         train_sum, train_n = self._train.tolist()
         row = {
             "epoch": self.current_epoch + 1,
@@ -99,6 +106,10 @@ class GraspModule(L.LightningModule):
         }
         self.history.append(row)
         self.log_dict({k: float(v) for k, v in row.items()}, on_epoch=True)
+
+    def diverged(self, when: str) -> None:
+        """Stop training: a non-finite loss means the weights (the inputs are checked) went non-finite."""
+        raise Diverged("train", when, "train.optimizer.lr", self.optimizer_config.learning_rate)
 
     def on_save_checkpoint(self, checkpoint: dict) -> None:
         checkpoint["graspal"] = {"format": FORMAT, **self.record, "history": list(self.history)}

@@ -11,10 +11,23 @@ from typing import Any
 import torch
 import torch.nn.functional as F
 
-from graspal.errors import require
+from graspal.errors import ConfigError, require
 from graspal.networks.base import GraspNetwork, kept_mode
 from graspal.training.config import PAPER_LR, OptimizerConfig
 
+
+class Diverged(ConfigError):
+    """Training made the network's weights or outputs non-finite; its learning rate is the likely cause."""
+
+    def __init__(self, stage: str, when: str, key: str, lr: float) -> None:
+        super().__init__(f"{stage}: the network's weights or outputs went non-finite {when}; lower {key}={lr:g},"
+                         " the likely cause (or scale the inputs: network.goal_scale, network.head_scale)")
+
+
+def require_finite_weights(network: torch.nn.Module, stage: str, when: str, key: str, lr: float) -> None:
+    """Raise :class:`Diverged` unless every weight of ``network`` is finite (one device sync)."""
+    if not bool(torch.stack([p.isfinite().all() for p in network.parameters()]).all()):
+        raise Diverged(stage, when, key, lr)
 
 
 def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:

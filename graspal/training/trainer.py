@@ -9,7 +9,9 @@ Lightning's own detection would look for ``srun`` on every Trainer (and warn tha
 not used), or, inside a Slurm job, take ``SLURMEnvironment`` and install its SIGUSR1 requeue handler,
 which is submitit's business there. (``Trainer.fit`` still probes for Slurm's own resume checkpoint;
 graspal resumes from last.ckpt, and fit keeps that probe's warning quiet.) Lightning's advertisement
-for its cloud logger, logged at every Trainer, is left out of graspal's logs.
+for its cloud logger, logged at every Trainer, is left out of graspal's logs. Checkpoints are written whole
+beside their target (:class:`AtomicCheckpointIO`), never through ``$TMPDIR``: a kill or a full disk leaves
+the previous ``last.ckpt`` intact, and a full disk is one line naming the file and its file system.
 """
 
 from __future__ import annotations
@@ -20,6 +22,10 @@ from typing import Any, Callable, Iterable
 
 import lightning as L
 from lightning.fabric.plugins.environments import LightningEnvironment
+from lightning.pytorch.plugins.io import TorchCheckpointIO
+
+from graspal import atomic
+from graspal.training.checkpoint import save_plain
 
 TrainerFactory = Callable[..., L.Trainer]  # the user's Trainer options, waiting for graspal's own (OWNED)
 
@@ -47,6 +53,21 @@ class _NoTips(logging.Filter):
 _NO_TIPS = _NoTips()
 
 
+class AtomicCheckpointIO(TorchCheckpointIO):
+    """Lightning's checkpoints through graspal's atomic writer: a temporary file beside the checkpoint, then a
+    rename (Lightning's own writes through fsspec's temporary file in ``$TMPDIR`` and copies it across file
+    systems, so a full disk leaves a cut checkpoint)."""
+
+    def save_checkpoint(self, checkpoint: dict[str, Any], path: Any, storage_options: Any | None = None) -> None:
+        if storage_options is not None:
+            raise TypeError(f"{type(self).__name__} takes no storage_options")
+        try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise atomic.disk_error(Path(path), err) from None
+        save_plain(Path(path), checkpoint)
+
+
 def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[L.Callback],
                   out_dir: Path | None) -> L.Trainer:
     """A fresh Trainer from the user's options (``make``) and graspal's own settings (:data:`OWNED`)."""
@@ -54,7 +75,7 @@ def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[
     return make(
         logger=list(loggers) or False,
         callbacks=callbacks,
-        plugins=[LightningEnvironment()],
+        plugins=[LightningEnvironment(), AtomicCheckpointIO()],
         devices=1,
         enable_checkpointing=False,
         default_root_dir=str(out_dir) if out_dir is not None else None,
