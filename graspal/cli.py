@@ -17,6 +17,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
+from graspal import __version__
 from graspal.atomic import disk_error
 from graspal.config import root_config, store
 from graspal.errors import InputError
@@ -99,6 +100,9 @@ def main() -> None:
     """Entry point: `graspal report …` goes to the report writer, anything else to the Hydra app."""
     raise_interrupted()
     try:
+        if sys.argv[1:] in (["--version"], ["-V"]):  # graspal's, not Hydra's (Hydra's --version names Hydra)
+            print(f"graspal {__version__} (Hydra {hydra.__version__})")
+            sys.exit(0)
         if len(sys.argv) > 1 and sys.argv[1] == "report":
             from graspal.report.cli import main as report_main
 

@@ -149,13 +149,14 @@ def threads() -> tuple[int, dict[str, str]]:
     return torch.get_num_threads(), {k: os.environ[k] for k in THREAD_ENV if k in os.environ}
 
 
-def quiet_lightning() -> None:
-    """Lightning's INFO lines (GPU available: …, a Trainer's set-up) say nothing to a graspal user: its loggers
-    at WARNING, set once it is imported (importing lightning.pytorch sets them to INFO)."""
-    import lightning.pytorch  # noqa: F401
+def route_lightning() -> None:
+    """Lightning's log records through graspal's handlers alone, each printed once in graspal's format: the
+    ``lightning`` logger's own console handler (its "INFO: …" copies) is removed once Lightning is imported."""
+    import lightning  # noqa: F401  its import adds the handler
 
-    for name in ("lightning.pytorch", "lightning.fabric"):
-        logging.getLogger(name).setLevel(logging.WARNING)
+    own = logging.getLogger("lightning")
+    for handler in list(own.handlers):
+        own.removeHandler(handler)
 
 
 def make_fabric(cfg: DictConfig, root: Path) -> Any:
@@ -198,7 +199,7 @@ def run_pipeline(
     run = RunDir(check_dir("run directory", root, exists=False))
     run.check_ours()
     with run.lock():
-        quiet_lightning()
+        route_lightning()
         try:
             plans = plan(cfg, run, stages, backend_options or [])
             fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too

@@ -56,6 +56,9 @@ def check_dir(key: str, value: Any, *, exists: bool) -> Path:
     pseudo = [p for p in PSEUDO_FILESYSTEMS if absolute == p or p in absolute.parents]
     if pseudo:
         raise ConfigError(f"{key}={shown!r}: under {pseudo[0]}, a kernel file system; expected a directory on a disk")
+    broken = next((p for p in (path, *path.parents) if os.path.lexists(p) and not os.path.exists(p)), None)
+    if broken is not None:
+        raise ConfigError(f"{key}={shown!r}: {broken} is a link to nothing, or a loop of links; expected a directory")
     try:
         if path.exists() and not path.is_dir():
             raise ConfigError(f"{key}={shown!r}: a file; expected a directory")

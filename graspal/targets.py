@@ -3,9 +3,29 @@ override such as ``+callbacks.x._target_=pathlib.Path.write_text`` is refused wi
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 from graspal.errors import ConfigError
+
+
+def located(target: str) -> Any:
+    """The object the dotted path ``target`` names: its longest prefix that imports as a module, then
+    attributes (as Hydra's ``_target_`` resolution, without its error log)."""
+    parts = target.split(".")
+    if not all(p.isidentifier() for p in parts):
+        raise ValueError("not a dotted path of Python names")
+    for cut in range(len(parts), 0, -1):
+        try:
+            found = importlib.import_module(".".join(parts[:cut]))
+        except ModuleNotFoundError as err:
+            if cut == 1 or not (err.name and ".".join(parts[:cut]).startswith(err.name)):
+                raise
+            continue
+        for attribute in parts[cut:]:
+            found = getattr(found, attribute)
+        return found
+    raise ValueError("empty")
 
 
 def checked_class(target: Any, key: str, base: type, shown: str) -> type:
@@ -14,17 +34,13 @@ def checked_class(target: Any, key: str, base: type, shown: str) -> type:
     ``key`` is the node's dotted key (``callbacks.lr``) and ``shown`` the public name of ``base``
     (``lightning.pytorch.Callback``), both named in the error.
     """
-    from hydra.utils import get_object
-
     expected = f"expected {shown} or a subclass"
     if not isinstance(target, str) or not target.strip():
         raise ConfigError(f"{key}._target_={target!r}: {expected}")
     try:
-        found = get_object(target)
-    except Exception as err:  # Hydra wraps the import error in several types, over several lines
-        cause = err.__cause__ or err
-        reason = next((line for line in str(cause).splitlines() if line.strip()), type(cause).__name__)
-        raise ConfigError(f"{key}._target_={target!r}: cannot import it ({reason.strip()}); {expected}") from None
+        found = located(target)
+    except (ImportError, AttributeError, ValueError) as err:
+        raise ConfigError(f"{key}._target_={target!r}: cannot import it ({err}); {expected}") from None
     if not isinstance(found, type):
         raise ConfigError(f"{key}._target_={target!r}: a {type(found).__name__}, not a class; {expected}")
     if not issubclass(found, base):

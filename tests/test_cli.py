@@ -6,7 +6,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from conftest import REPO, run_graspal
+
+import graspal
 
 
 def test_help_lists_every_group_and_option(tmp_path: Path) -> None:
@@ -92,3 +95,9 @@ def test_non_editable_wheel_ships_its_config(tmp_path: Path) -> None:
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines()[0].startswith(str(target))
     assert "motivator: albl, ee, hybrid, me, medo, mein, random" in out.stdout
+
+
+@pytest.mark.parametrize("flag", ["--version", "-V"])
+def test_version_names_graspal_s_own(tmp_path: Path, flag: str) -> None:
+    out = run_graspal(flag, cwd=tmp_path)
+    assert out.returncode == 0 and out.stdout.startswith(f"graspal {graspal.__version__} (Hydra "), out.stderr

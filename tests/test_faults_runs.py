@@ -267,3 +267,23 @@ def test_a_signal_as_the_command_shuts_down_gives_its_exit_without_a_traceback(t
     assert code in (0, 128 + signal.SIGTERM), err[-2000:]
     assert "Exception ignored" not in err and "Traceback" not in err
     assert RunDir(run).done("collect") is not None
+
+
+@pytest.mark.parametrize("link", ["dangling", "loop"])
+def test_a_broken_link_as_the_run_directory_is_refused_in_one_line(tmp_path: Path, link: str) -> None:
+    target = tmp_path / "nowhere" if link == "dangling" else tmp_path / "run"
+    (tmp_path / "run").symlink_to(target)
+    one_line(run_cli(tmp_path, *COLLECT, f"hydra.run.dir={tmp_path / 'run' / 'job'}"), 2, "hydra.run.dir",
+             "a link to nothing, or a loop of links")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_run_directory_deleted_during_collect_is_one_line_and_a_rerun_collects_again(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=5", "collect.workers=1", f"hydra.run.dir={run}"]
+    proc = start(*args, cwd=tmp_path)
+    wait_for(lambda: (run / "collect" / "shard-0.mcap").is_file(), 120, "the first shard")
+    shutil.rmtree(run)
+    one_line(finish(proc), 2, "collect: the shards in", "were they deleted while it ran")
+    assert run_cli(tmp_path, *args).returncode == 0
+    assert RunDir(run).done("collect").metrics["trials"] == 5

@@ -104,7 +104,7 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
     ("+trainer.devices=2", r"trainer.devices: set by graspal \(the train stage runs in one process"),
     ("trainer.max_epochs=0", r"trainer.max_epochs=0: expected a positive number of epochs"),
     ("+trainer.gradient_clip_algorithm=sideways", r"trainer: .*gradient_clip_algorithm"),
-    ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv \(graspal.nowhere.Logger\)"),
+    ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv._target_=.graspal.nowhere.Logger.: cannot import it"),
     ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: logging_interval should be"),
 ])
 def test_bad_lightning_options_are_refused_before_any_work(tmp_path: Path, collected: Path, override: str,

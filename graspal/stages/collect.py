@@ -150,7 +150,8 @@ class Collect(Stage):
         seconds = time.perf_counter() - start
         trials = on_disk(plans)
         if trials != settings.trials:
-            raise RuntimeError(f"collect: the shards in {ctx.out} hold {trials} of the {settings.trials} trials")
+            raise artifacts.ArtifactError(f"collect: the shards in {ctx.out} hold {trials} of the {settings.trials}"
+                                          " trials: were they deleted while it ran? Rerun to collect the rest")
         artifacts.write_sources(ctx.out, [p.shard for p in plans])
         ran = trials - already
         log.info("collect: %d trials, %d new in %.1f s, their outcomes %s", trials, ran, seconds, dict(outcomes))
