@@ -90,6 +90,14 @@ def test_collect_lists_its_shards_relative_to_the_run_with_their_digests(collect
     assert artifacts.read_sources(collected / "collect") == [shard]
 
 
+def folders(root: Path, *names: str) -> list[Path]:
+    """New folders ``root/<name>``: mount points and a command's outputs."""
+    made = [root / name for name in names]
+    for folder in made:
+        folder.mkdir()
+    return made
+
+
 @pytest.fixture(scope="module")
 def copied(collected: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """A run A (a copy of the collected run) and B = `cp -a A B`; then A's shard is collected anew (here: cut
@@ -201,9 +209,7 @@ def full_train(collected: Path, trained: Path, tmp_path_factory: pytest.TempPath
     tmp, reference = tmp_path_factory.mktemp("full_train"), trained
     last = (reference / "train" / "last.ckpt").stat().st_size
     free = pages(reference) + 64 * PAGE + last // 2  # the first epoch fits, the second's last.ckpt does not
-    disk, temp, out = tmp / "disk", tmp / "temp", tmp / "out"
-    for d in (disk, temp, out):
-        d.mkdir()
+    disk, temp, out = folders(tmp, "disk", "temp", "out")
     command = f"{GRASPAL} {' '.join(TRAIN)} from_run={collected} hydra.run.dir={disk}/run"
     script = (f"mount -t tmpfs -o size=64m tmpfs {disk} && mount -t tmpfs -o size=64k tmpfs {temp} || exit 99\n"
               f"head -c {64 * 2**20 - free} /dev/zero > {disk}/filler; head -c 1m /dev/zero > {temp}/filler\n"
@@ -258,9 +264,7 @@ except DiskError as err:
 def full_query(collected: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     """A query on a 1 MiB disk (its state does not fit), then a figure written on that disk filled up."""
     tmp = tmp_path_factory.mktemp("full_query")
-    disk, out = tmp / "disk", tmp / "out"
-    for d in (disk, out):
-        d.mkdir()
+    disk, out = folders(tmp, "disk", "out")
     script = (f"mount -t tmpfs -o size=1m tmpfs {disk} || exit 99\n"
               f"{GRASPAL} {' '.join(QUERY)} from_run={collected} hydra.run.dir={disk}/run 2> {out}/query.err;"
               f" echo $? > {out}/query.rc\n"

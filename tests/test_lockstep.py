@@ -27,6 +27,7 @@ from graspal.query.config import QueryConfig
 from graspal.query.lockstep import run_lockstep
 from graspal.query.loop import run_episode
 from graspal.samples import Samples
+from graspal.training.step import Diverged
 
 H, W = 48, 64  # the smallest images conv3's stack takes, near enough
 NET = ConvNetConfig(conv_layers=3, input_height=H, input_width=W, hidden=32, dropout=0.3)
@@ -115,6 +116,14 @@ def test_lockstep_refuses_probes_and_mismatched_networks() -> None:
         StackedConvNet([ConvNet(dataclasses.replace(NET, probes=dataclasses.replace(NET.probes, enabled=True)))])
     with pytest.raises(ConfigError, match="ConvNets of one architecture"):
         StackedConvNet([ConvNet(NET), ConvNet(dataclasses.replace(NET, conv_layers=1))])
+
+
+def test_a_diverging_lockstep_update_stops_naming_query_lr(tmp_path: Path) -> None:
+    config = dataclasses.replace(CONFIG, lr=1e30)
+    with pytest.raises(Diverged, match=r"query.lr=1e\+30"):
+        run_lockstep([ConvNet(NET, seed=s) for s in SEEDS[:2]], [Random(Random.Config()) for _ in SEEDS[:2]], TRAIN,
+                     TEST, config, SEEDS[:2], [tmp_path / str(s) for s in SEEDS[:2]], tmp_path / "lockstep.pt")
+    assert not (tmp_path / "lockstep.pt").exists()  # no batch state with non-finite weights
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device here: the lockstep engine's GPU path is "

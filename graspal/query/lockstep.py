@@ -38,7 +38,7 @@ from graspal.query.config import QueryConfig
 from graspal.query.loop import Episode, device_clock
 from graspal.query.state import load_batch, save_batch, save_state
 from graspal.samples import Samples
-from graspal.training.step import optimizer
+from graspal.training.step import optimizer, require_finite_weights
 
 
 class Lockstep:
@@ -49,6 +49,7 @@ class Lockstep:
         self.networks = list(networks)
         self.model = StackedConvNet(self.networks).to(next(self.networks[0].parameters()).device)
         self.optimizer = optimizer(config.optimizer, config.lr, self.model.parameters())
+        self.lr = config.lr
         self.minibatch, self.batch_size = config.minibatch, config.batch_size
 
     def update(self, pools: Sequence[Pool], labelled: Sequence[np.ndarray], steps: int,
@@ -69,6 +70,7 @@ class Lockstep:
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.optimizer.step()
+        require_finite_weights(self.model, "query", f"a lockstep update on |L| = {len(rows[0])}", "query.lr", self.lr)
         self.model.eval()
         self.model.unstack_into(self.networks)
 
