@@ -36,7 +36,7 @@ import logging
 import math
 import os
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -307,18 +307,27 @@ def read_samples(label_dir: Path, split: str) -> Samples:
     return samples
 
 
+def sample_arrays(label_dir: Path) -> Iterator[tuple[str, np.ndarray]]:
+    """Every split's arrays that the label stage wrote, as (``split.array``, array), in a fixed order."""
+    for split in SPLITS:
+        if SAMPLES[split].at(label_dir).is_file():
+            samples = read_samples(label_dir, split)
+            for f in fields(samples):
+                yield f"{split}.{f.name}", np.ascontiguousarray(getattr(samples, f.name))
+
+
+def hash_array(digest: Any, name: str, array: np.ndarray) -> None:
+    """Add ``array`` (its name, dtype, shape and bytes) to the hash ``digest``."""
+    digest.update(f"{name}:{array.dtype.str}:{array.shape};".encode())
+    digest.update(array.tobytes())
+
+
 def samples_digest(label_dir: Path) -> str:
     """SHA-256 of every split's arrays (name, dtype, shape and bytes, splits and arrays in a fixed order):
     equal for two label stages that wrote the same samples, whatever the .npz files' zip metadata."""
     digest = hashlib.sha256()
-    for split in SPLITS:
-        if not SAMPLES[split].at(label_dir).is_file():
-            continue
-        samples = read_samples(label_dir, split)
-        for f in fields(samples):
-            array = np.ascontiguousarray(getattr(samples, f.name))
-            digest.update(f"{split}.{f.name}:{array.dtype.str}:{array.shape};".encode())
-            digest.update(array.tobytes())
+    for name, array in sample_arrays(label_dir):
+        hash_array(digest, name, array)
     return digest.hexdigest()
 
 

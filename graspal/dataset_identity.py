@@ -11,14 +11,12 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from graspal.artifacts import SAMPLES, read_samples, samples_digest
-from graspal.trial import SPLITS
+from graspal.artifacts import hash_array, sample_arrays, samples_digest
 
 RTOL = 1e-5  # moments closer than this (relative) differ by rounding only
 
@@ -27,19 +25,13 @@ def identity(label_dir: Path) -> dict[str, Any]:
     """The label stage's exact digest, its labels' digest and each float array's moments
     (``split.array`` -> [NaN count, mean, standard deviation] over the finite values)."""
     labels, moments = hashlib.sha256(), {}
-    for split in SPLITS:
-        if not SAMPLES[split].at(label_dir).is_file():
-            continue
-        samples = read_samples(label_dir, split)
-        for f in fields(samples):
-            array = np.asarray(getattr(samples, f.name))
-            if array.dtype.kind == "f":
-                finite = array[np.isfinite(array)].astype(np.float64)
-                moments[f"{split}.{f.name}"] = [int(np.isnan(array).sum()), float(finite.mean()) if finite.size else 0.0,
-                                                float(finite.std()) if finite.size else 0.0]
-            else:
-                labels.update(f"{split}.{f.name}:{array.dtype.str}:{array.shape};".encode())
-                labels.update(np.ascontiguousarray(array).tobytes())
+    for name, array in sample_arrays(label_dir):
+        if array.dtype.kind == "f":
+            finite = array[np.isfinite(array)].astype(np.float64)
+            moments[name] = [int(np.isnan(array).sum()), float(finite.mean()) if finite.size else 0.0,
+                             float(finite.std()) if finite.size else 0.0]
+        else:
+            hash_array(labels, name, array)
     return {"digest": samples_digest(label_dir), "labels_digest": labels.hexdigest(), "moments": moments}
 
 
