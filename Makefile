@@ -9,15 +9,20 @@ $(BIN)/graspal: pyproject.toml setup.py plugins/graspal_ros/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip setuptools wheel
 	$(BIN)/pip install -q "$(TORCH)"
-	$(BIN)/pip install -q --config-settings editable_mode=compat -e ".[test]"
+	$(BIN)/pip install -q --config-settings editable_mode=compat -e .
 	$(BIN)/pip install -q --no-deps --config-settings editable_mode=compat -e plugins/graspal_ros
 	touch $@
 
-.PHONY: setup run test
-setup: $(BIN)/graspal
+# The test extras (baal, scikit-learn, the sweep launchers, tensorboard) only for the tests.
+$(VENV)/.test-extras: $(BIN)/graspal
+	$(BIN)/pip install -q --config-settings editable_mode=compat -e ".[test]"
+	touch $@
 
-run: setup
+.PHONY: setup run test
+setup: $(VENV)/.test-extras
+
+run: $(BIN)/graspal
 	$(BIN)/graspal +backend=pybullet motivator=hybrid
 
-test: setup
+test: $(VENV)/.test-extras
 	$(BIN)/python -m pytest

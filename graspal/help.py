@@ -1,12 +1,15 @@
-"""What ``graspal --help`` says of the options: every option of the run with its value and description.
+"""What ``graspal --help`` says: the subcommands, the config groups, and every option of the run with its
+value and description.
 
-Read from the schemas, never from source comments: the root config's fields (graspal.config), each
-stage's Config, and for each plugin group the Config of the option chosen in it (graspal.options).
+Options are read from the schemas, never from source comments: the root config's fields (graspal.config),
+each stage's Config, and for each plugin group the Config of the option chosen in it (graspal.options).
+Light on purpose: ``graspal <subcommand> --help`` reads :data:`SUBCOMMANDS` without Hydra or torch.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import typing
 from typing import Any, Iterable, Mapping
 
@@ -35,6 +38,9 @@ def section(schema: type, values: Mapping[str, Any], indent: str = "") -> list[s
         if dataclasses.is_dataclass(nested) and isinstance(value, Mapping):
             out.append(_line(indent, f.name, "", help_of(f)))
             out += section(nested, value, indent + "  ")  # type: ignore[arg-type]
+        elif isinstance(value, Mapping) and value:  # a group's node of no schema (trainer, logger): one line each
+            out.append(_line(indent, f.name, "", help_of(f)))
+            out += [_line(indent + "  ", k, _value(v), "") for k, v in value.items()]
         else:
             out.append(_line(indent, f.name, _value(value), help_of(f)))
     out += [_line(indent, key, _value(values[key]), "") for key in values
@@ -78,3 +84,40 @@ def plugins_text(options: Iterable[PluginOption]) -> str:
     options = list(options)
     width = max(len(f"{o.group}={o.name}") for o in options)
     return "\n".join(f"{f'{o.group}={o.name}':<{width}}  {o.help}" for o in options)
+
+
+@dataclasses.dataclass(frozen=True)
+class Subcommand:
+    """A `graspal <name> …` command beside the Hydra app: its module (with ``main(argv) -> int``), usage and
+    what it does."""
+
+    module: str
+    usage: str
+    summary: str
+
+
+SUBCOMMANDS = {
+    "report": Subcommand("graspal.report.cli", "DIR [DIR ...]", "tables, curves and significance over runs or sweeps"),
+    "evaluate": Subcommand("graspal.training.cli", "TRAINED NOVEL",
+                           "a trained network on another run's novel-object trials"),
+    "learnability": Subcommand("graspal.diagnostics.cli", "RUN", "how learnable a collected run's labels are"),
+}
+
+
+def subcommands_text() -> str:
+    """One line per subcommand: its usage and what it does."""
+    usages = {name: f"graspal {name} {sub.usage}" for name, sub in SUBCOMMANDS.items()}
+    width = max(map(len, usages.values()))
+    return "\n".join(f"  {usages[name]:<{width}}  {sub.summary}" for name, sub in SUBCOMMANDS.items())
+
+
+def not_a_subcommand(word: str) -> str:
+    """What to say of a first argument that is neither a subcommand nor an override (``graspal reprot``)."""
+    close = difflib.get_close_matches(word, SUBCOMMANDS, n=1, cutoff=0.6)
+    hint = f"did you mean {close[0]!r}?" if close else f"expected one of {', '.join(SUBCOMMANDS)} or key=value overrides"
+    return f"{word!r} is neither a subcommand nor an override (key=value); {hint}"
+
+
+def groups_text(groups: Mapping[str, Iterable[str]]) -> str:
+    """Hydra's ``$APP_CONFIG_GROUPS``: ``group: option, option`` per config group, sorted."""
+    return "\n".join(f"{group}: {', '.join(sorted(options))}" for group, options in sorted(groups.items()))

@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping
 from omegaconf import DictConfig, OmegaConf
 
 from graspal import schema
-from graspal.config import FabricConfig
+from graspal.config import FabricConfig, check_sections
 from graspal.plugins import PLUGIN_GROUPS
 from graspal.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, paths_inside, sections_of
 from graspal.stage import Stage, StageContext
@@ -97,6 +97,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
             f" e.g. `graspal +backend=pybullet motivator=hybrid`"
         )
     check_plugins(cfg)
+    settings_of = check_sections(cfg, stages)  # every section, whether or not its stage runs
     check_callback_paths(cfg, run.root)
     earlier = RunDir(check_dir("from_run", cfg.from_run, exists=True)) if cfg.get("from_run") else None
     if earlier is not None and not earlier.exists():
@@ -104,8 +105,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
     fingerprints: dict[str, str] = {}
     plans: list[Plan] = []
     for stage in chosen:
-        settings = schema.to_schema(stage.Config, cfg.get(stage.name), stage.name) if stage.Config else None
-        stage.check(cfg, settings)
+        settings = settings_of[stage.name]
         inputs: dict[str, Path] = {}
         input_prints: dict[str, str] = {}
         for need in (*stage.inputs, *stage.optional_inputs):
@@ -121,7 +121,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
                     f"stage {stage.name!r} needs the artifacts of stage {need!r}, which are not in {where}:"
                     f" add {need!r} to stages, or point from_run at a run that has them"
                 )
-        sections = sections_of(cfg, stage.sections_for(cfg, settings))
+        sections = stage.fingerprinted(sections_of(cfg, stage.sections_for(cfg, settings)))
         fp = fingerprint(sections, input_prints)
         old = run.record(stage.name)
         if old is not None and old.fingerprint != fp and stage.derived:

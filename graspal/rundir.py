@@ -178,8 +178,9 @@ class RunDir:
         return (self.root / MANIFEST).is_file()
 
     def check_ours(self) -> None:
-        """Refuse a directory that is neither missing, empty nor a graspal run (another program's files)."""
-        if not self.root.is_dir() or self.exists():
+        """Refuse a directory that is neither missing, empty nor a graspal run (another program's files); one
+        another graspal process holds is left to :meth:`lock`, which names that process."""
+        if not self.root.is_dir() or self.exists() or self.holder() is not None:
             return
         foreign = sorted(p.name for p in self.root.iterdir() if p.name not in HYDRA_LEFTOVERS
                          and not (p.suffix == ".log" and p.is_file()))
@@ -240,7 +241,13 @@ class RunDir:
         return [name for name, raw in self._read()["stages"].items() if raw["status"] == "running"]
 
     def stage_dir(self, stage: str) -> Path:
+        """The stage's own directory in the run, made where missing; refused where it is a link out of the run
+        (every file a stage writes lies inside its run)."""
         path = self.root / stage
+        top, real = Path(os.path.realpath(self.root)), Path(os.path.realpath(path))
+        if top not in real.parents:
+            raise InputError(f"{path}: a link to {real}, outside the run directory {top}; expected the stage's own"
+                             " directory inside it (remove the link)")
         path.mkdir(parents=True, exist_ok=True)
         return path
 

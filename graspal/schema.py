@@ -12,8 +12,7 @@ Each plugin option is registered in Hydra's ConfigStore from its Config (:func:`
 from __future__ import annotations
 
 import dataclasses
-import math
-from typing import Any, Iterable, Mapping, TypeVar
+from typing import Any, Iterable, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from hydra.utils import get_class
@@ -21,10 +20,10 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from graspal.errors import ConfigError, require
+from graspal.numbers import check_numbers, nested_dataclass
 from graspal.options import PluginOption
 
 T = TypeVar("T")
-INT64 = (-(2**63), 2**63 - 1)  # the integers numpy's and torch's int64 hold
 
 
 def chosen(cfg: Any, group: str) -> bool:
@@ -63,7 +62,7 @@ def to_schema(schema: type[T], node: Any, path: str) -> T:
             f"{path}.{unknown[0]}: unknown key; {schema.__qualname__} takes {', '.join(sorted(names))}"
         )
     for name, value in data.items():  # nested sections first, so their errors carry their own path
-        nested = _nested(schema, name)
+        nested = nested_dataclass(schema, name)
         if nested is not None:
             require(isinstance(value, dict), f"{path}.{name}", value, f"a mapping of {nested.__qualname__} options")
             to_schema(nested, value, f"{path}.{name}")
@@ -76,48 +75,6 @@ def to_schema(schema: type[T], node: Any, path: str) -> T:
     except ConfigError as err:
         raise ConfigError(f"{path}.{err}") from None
     return obj  # type: ignore[return-value]
-
-
-def _number_ok(value: Any, infinite: bool) -> bool:
-    """A float finite (or ±inf where ``infinite``), an int within int64; other values are not checked here."""
-    if isinstance(value, bool):
-        return True
-    if isinstance(value, float):
-        return math.isfinite(value) or (infinite and not math.isnan(value))
-    if isinstance(value, int):
-        return INT64[0] <= value <= INT64[1]
-    return True
-
-
-def _expected(bad: Any, infinite: bool, many: bool) -> str:
-    """What a field holding the refused number ``bad`` takes, for one value or for each of ``many``."""
-    if isinstance(bad, int):
-        return f"{'integers' if many else 'an integer'} in [{INT64[0]}, {INT64[1]}] (int64)"
-    return ("finite numbers" if many else "a finite number") + (" or inf" if infinite else "")
-
-
-def check_numbers(schema: type, values: Mapping[str, Any]) -> None:
-    """Refuse a non-finite float or an integer beyond int64 among the field ``values`` of the dataclass
-    ``schema`` (or in a list one holds), naming the field; nested dataclasses' fields are named under theirs.
-
-    A Config whose field may be infinite names it in a ``may_be_infinite`` class attribute (ALBL's
-    ``query_time=inf``: per query); NaN is refused everywhere. An instance is checked as
-    ``check_numbers(type(config), dataclasses.asdict(config))``.
-    """
-    infinite = getattr(schema, "may_be_infinite", ())
-    for name, value in values.items():
-        nested = _nested(schema, name)
-        if nested is not None and isinstance(value, Mapping):
-            try:
-                check_numbers(nested, value)
-            except ConfigError as err:
-                raise ConfigError(f"{name}.{err}") from None
-            continue
-        many = isinstance(value, (list, tuple))
-        whole = name in infinite
-        bad = [item for item in (value if many else [value]) if not _number_ok(item, whole)]
-        if bad:
-            raise ConfigError(f"{name}={value!r}: expected {_expected(bad[0], whole, many)}")
 
 
 def plugin_class(node: Any, path: str) -> type:
@@ -173,11 +130,3 @@ def store_options(options: Iterable[PluginOption]) -> None:
     store = ConfigStore.instance()
     for option in options:
         store.store(group=option.group, name=option.name, node=option_node(option), provider="graspal")
-
-
-def _nested(schema: type, name: str) -> type | None:
-    """The dataclass type of field ``name`` when it is one (resolving string annotations)."""
-    import typing
-
-    hint = typing.get_type_hints(schema).get(name)
-    return hint if dataclasses.is_dataclass(hint) else None

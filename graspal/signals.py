@@ -2,16 +2,20 @@
 (its modules load) and once its work is over, a signal ends the process at once with one line: nothing is
 running that could keep its work, and an exception raised there could be swallowed (inside an import
 lock's callback, or an atexit one: "Exception ignored"). While it works, a signal raises
-:class:`Interrupted`, which no stage catches, so finished work is kept and the command says how to resume."""
+:class:`Interrupted`, which no stage catches, so finished work is kept and the command says how to resume;
+but where that exception could be lost (the signal lands inside the import machinery, as a stage loads a
+library, or it is raised in a callback whose exceptions Python ignores) the process ends at once too."""
 
 from __future__ import annotations
 
 import os
 import signal
 import sys
+from types import FrameType
 from typing import Any
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+IMPORT_MACHINERY = "<frozen importlib."  # the code of importlib._bootstrap and _bootstrap_external
 
 
 class Interrupted(BaseException):
@@ -22,7 +26,18 @@ class Interrupted(BaseException):
         self.signum, self.name = signum, signal.Signals(signum).name
 
 
-def _interrupt(signum: int, frame: Any) -> None:
+def _importing(frame: FrameType | None) -> bool:
+    """Whether ``frame`` runs inside an import (a module's body, or the import system's own code)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith(IMPORT_MACHINERY):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    if _importing(frame):
+        _exit_now(signum, frame)
     raise Interrupted(signum)
 
 
@@ -34,8 +49,21 @@ def _exit_now(signum: int, frame: Any) -> None:
         os._exit(128 + signum)
 
 
+def _unraisable(hook: Any) -> Any:
+    """``sys.unraisablehook`` that ends the process for an :class:`Interrupted` Python would otherwise ignore."""
+    def unraisable(info: Any) -> None:
+        if isinstance(info.exc_value, Interrupted):
+            _exit_now(info.exc_value.signum, None)
+        hook(info)
+
+    unraisable.graspal = True  # type: ignore[attr-defined]
+    return unraisable
+
+
 def raise_interrupted() -> None:
     """From now on a signal raises :class:`Interrupted` where the command is."""
+    if not getattr(sys.unraisablehook, "graspal", False):
+        sys.unraisablehook = _unraisable(sys.unraisablehook)
     for signum in SIGNALS:
         signal.signal(signum, _interrupt)
 

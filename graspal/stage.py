@@ -37,6 +37,11 @@ class Stage:
         """The sections its artifacts depend on, where they depend on the settings; ``sections`` by default."""
         return self.sections
 
+    def fingerprinted(self, sections: dict[str, Any]) -> dict[str, Any]:
+        """The resolved sections as the fingerprint and the manifest take them: the sections themselves by
+        default; a stage may leave out values its results do not depend on."""
+        return sections
+
     def run(self, ctx: StageContext) -> dict[str, Any]:
         """Do the stage's work into ``ctx.out``; return its headline figures."""
         raise NotImplementedError(f"stage {self.name!r} has no run()")

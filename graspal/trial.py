@@ -141,7 +141,7 @@ class Trial:
     joint_names: list[str]
     frames: list[Frame]
     traces: dict[str, Trace]  # controller name -> trace, in the order the program ran them
-    wall_start: int  # when it started on the wall clock, ns since the Unix epoch: its log times count from here
+    wall_start: int  # when it started on the wall clock, ns since the Unix epoch (recorded in its start message)
     contacts: list[tuple[float, float, float]] = field(default_factory=list)  # (t, |F_L|, |F_R|) per step
     outcome: ControllerState = ControllerState.UNDEFINED  # terminal state of the program's last controller
     reason: str = ""  # why the outcome is what it is (always set for UNDEFINED)

@@ -21,9 +21,10 @@ FLOORS: dict[str, tuple[str, ...]] = {
     # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
     # the pool and its candidates, the errors of bad input, how an option is declared, progress bars, the
     # run's artifacts (each file's path, writer and checked reader), files replaced whole (unique temporary
-    # names, full-disk errors), the command's signals.
+    # names, full-disk errors), the command's signals, the numbers an option may hold.
     "ground": ("graspal.errors", "graspal.options", "graspal.trial", "graspal.samples", "graspal.pool",
-               "graspal.progress", "graspal.artifacts", "graspal.atomic", "graspal.signals", "graspal.dataset_identity"),
+               "graspal.progress", "graspal.artifacts", "graspal.atomic", "graspal.signals", "graspal.dataset_identity",
+               "graspal.numbers"),
     # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
     # trials), grasp networks, MCAP recording, labelling trials into samples.
     "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",
@@ -48,17 +49,27 @@ CONFIG_FLOOR = "run"
 CONFIG_LIBRARIES = ("hydra", "omegaconf")
 
 
-def module_name(path: Path) -> str:
-    parts = path.relative_to(REPO).with_suffix("").parts
+def module_name(path: Path, root: Path = REPO) -> str:
+    parts = path.relative_to(root).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-MODULES: dict[str, Path] = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+def package_modules(package: Path) -> dict[str, Path]:
+    """Every module of the package folder ``package``, by its dotted name."""
+    return {module_name(p, package.parent): p for p in sorted(package.rglob("*.py"))}
 
 
-def imports(module: str) -> set[str]:
-    """Every module ``module`` imports: graspal modules by full name, others by their top-level name."""
-    path = MODULES[module]
+MODULES: dict[str, Path] = package_modules(PACKAGE)
+# Each plugin's package (plugins/<distribution>/<package>/), its own modules: a plugin is a walk of its own.
+PLUGINS: dict[str, dict[str, Path]] = {init.parent.name: package_modules(init.parent)
+                                       for init in sorted((REPO / "plugins").glob("*/*/__init__.py"))}
+
+
+def imports(module: str, modules: dict[str, Path] = MODULES) -> set[str]:
+    """Every module ``module`` of ``modules`` imports: graspal's and ``modules``' by full name, others by their
+    top-level name."""
+    known = {**MODULES, **modules}
+    path = modules[module]
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     found: set[str] = set()
     for node in ast.walk(ast.parse(path.read_text(), str(path))):
@@ -70,8 +81,8 @@ def imports(module: str) -> set[str]:
                 anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
                 base = ".".join([*anchor, *([base] if base else [])])
             for alias in node.names:  # `from graspal.motivators import fast` imports graspal.motivators.fast
-                found.add(f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES else base)
-    return {name if name.split(".")[0] == "graspal" else name.split(".")[0] for name in found}
+                found.add(f"{base}.{alias.name}" if f"{base}.{alias.name}" in known else base)
+    return {name if name in known or name.split(".")[0] == "graspal" else name.split(".")[0] for name in found}
 
 
 def floor(module: str) -> str | None:
@@ -107,24 +118,52 @@ def test_only_the_run_floor_imports_hydra_or_omegaconf() -> None:
     assert not below, "\n".join(below)
 
 
-def test_no_import_cycles() -> None:
-    cycles, done, path = [], set(), []
+def cycles(graph: dict[str, list[str]]) -> list[str]:
+    """Every import circle of ``graph`` (module -> the modules of the graph it imports), as ``a -> b -> a``."""
+    found, done, path = [], set(), []
 
     def visit(module: str) -> None:
         if module in path:
-            cycles.append(" -> ".join([*path[path.index(module):], module]))
+            found.append(" -> ".join([*path[path.index(module):], module]))
             return
         if module in done:
             return
         path.append(module)
-        for name in GRAPH[module]:
+        for name in graph[module]:
             visit(name)
         path.pop()
         done.add(module)
 
-    for module in GRAPH:
+    for module in graph:
         visit(module)
-    assert not cycles, "\n".join(cycles)
+    return found
+
+
+def test_no_import_cycles() -> None:
+    assert not cycles(GRAPH), "\n".join(cycles(GRAPH))
+
+
+def plugin_graph(package: str) -> dict[str, list[str]]:
+    modules = PLUGINS[package]
+    return {module: sorted(name for name in imports(module, modules) if name in modules) for module in modules}
+
+
+@pytest.mark.parametrize("package", sorted(PLUGINS))
+def test_a_plugin_imports_graspal_and_itself_without_a_circle(package: str) -> None:
+    """A plugin may import graspal's modules (its published faces: no ``_private`` one), its own package and
+    third-party libraries, never another plugin; and its own modules import one another in no circle."""
+    modules = PLUGINS[package]
+    wrong = [f"{module} imports {name}" for module in modules for name in sorted(imports(module, modules))
+             if name in PLUGINS and name != package or name.split(".")[0] == "graspal" and (
+                 name not in MODULES or any(part.startswith("_") for part in name.split(".")))]
+    assert not wrong, "\n".join(wrong)
+    found = cycles(plugin_graph(package))
+    assert not found, "\n".join(found)
+
+
+def test_graspal_imports_no_plugin() -> None:
+    wrong = [f"{module} imports {name}" for module in MODULES for name in sorted(imports(module)) if name in PLUGINS]
+    assert not wrong, "\n".join(wrong)
 
 
 @pytest.mark.parametrize("source, expected", [

@@ -2,20 +2,47 @@
 
 from __future__ import annotations
 
+import csv
 import subprocess
 import sys
+from pathlib import Path
 
 from conftest import REPO
+from graspal.report.ct import read_ct
 
 
 def test_the_motivator_benchmark_prints_its_table() -> None:
-    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_motivators.py"), "--only", "ME", "MEDO",
-                          "Random", "--repeats", "1", "--threads", "1"],
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_motivators.py"), "--motivators", "me",
+                          "medo", "random", "--repeats", "1", "--threads", "1"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rows = [line for line in out.splitlines() if line.startswith("| ") and not line.startswith("| motivator")]
     assert [row.split(" | ")[0] for row in rows] == ["| ME", "| MEDO", "| Random"]
     assert all(row.split(" | ")[6] == "yes" for row in rows)  # the same x* as the reference
     assert rows[2].split(" | ")[3] == "same scorer"
+
+
+def test_the_motivator_benchmark_writes_the_ct_file_the_report_reads(tmp_path: Path) -> None:
+    """At tiny sizes: one row per motivator option, named as the report names it, each with its sizes and CPU."""
+    path = tmp_path / "ct.csv"
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_motivators.py"), "--motivators", "me",
+                          "ee lookahead=head", "random", "--repeats", "1", "--slow-repeats", "1", "--threads", "1",
+                          "--subset", "4", "--evaluation", "2", "--batch", "4", "--passes", "2", "--samples", "2",
+                          "--height", "60", "--width", "80", "--csv", str(path)],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| ") and "reference" not in line]
+    assert [row[0] for row in rows] == ["| ME", "| EE, lookahead=head", "| Random"]  # the table as before
+    with path.open(newline="") as f:
+        written = list(csv.DictReader(f))
+    assert [r["motivator"] for r in written] == ["me", "ee lookahead=head", "random"]
+    cpu = next(line for line in out.splitlines() if line.startswith("CPU ")).removeprefix("CPU ")
+    assert {(r["subset"], r["evaluation"], r["batch"], r["passes"], r["samples"], r["height"], r["width"],
+             r["threads"], r["cpu"]) for r in written} == {("4", "2", "4", "2", "2", "60", "80", "1", cpu)}
+    for row, r in zip(rows, written):  # the table's medians, at full precision
+        assert f"{float(r['reference_s']):.4f}" == row[1] and f"{float(r['fast_s']):.4f}" == row[2]
+    ct = read_ct(path)
+    assert ct.seconds == {r["motivator"]: float(r["reference_s"]) for r in written}
+    assert ct.seconds["ee lookahead=head"] > ct.seconds["me"] > 0
+    assert ct.measured_on == f"{cpu}, 1 torch thread(s), |U_s| = 4, |U_e| = 2, B = 4, N = 2, N_ε = 2, 60×80 depth"
 
 
 def test_the_query_benchmark_prints_each_part_beside_its_floor() -> None:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from conftest import REPO, run_graspal
+from fault_helpers import said
 
 import graspal
 
@@ -30,7 +32,7 @@ def test_help_starts_without_torch_lightning_matplotlib_or_pybullet(tmp_path: Pa
     heavy = ("torch", "lightning", "matplotlib", "pybullet")
     out = subprocess.run(
         [sys.executable, "-c", f"import sys; sys.modules.update(dict.fromkeys({heavy!r})); "
-         "sys.argv = ['graspal', '--help']; from graspal.cli import main; main()"],
+         "sys.argv = ['graspal', '--help']; from graspal.__main__ import main; main()"],
         cwd=tmp_path, capture_output=True, text=True,
     )
     assert out.returncode == 0, out.stderr[-2000:]
@@ -42,25 +44,28 @@ def test_bare_graspal_says_in_one_line_how_to_choose_a_backend(tmp_path: Path) -
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "+backend=<dataset|pybullet" in lines[0], out.stderr
-    assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").rglob("manifest.json"))
+    assert not list(tmp_path.iterdir()), "outputs/<task>/<date>/<time>/graspal.log left behind"
 
 
 def bad(*overrides: str, cwd: Path) -> str:
-    """stderr of a run refused for a bad config, less pybullet's own banner, after checking no work began."""
+    """stderr of a run refused for a bad config (exit 2), less banners and log lines, after checking that it left
+    nothing behind."""
     out = run_graspal("+backend=pybullet", *overrides, cwd=cwd)
-    assert out.returncode != 0
-    assert not any((cwd / "outputs").rglob("*.mcap")), "work started despite a bad config"
-    return "\n".join(line for line in out.stderr.splitlines() if not line.startswith("pybullet build time"))
+    assert out.returncode == 2, out.stderr[-2000:]
+    assert not list(cwd.iterdir()), "a refused run left files behind"
+    return "\n".join(said(out.stderr))
 
 
 def test_unknown_option_lists_the_available_ones(tmp_path: Path) -> None:
     err = bad("motivator=nope", cwd=tmp_path)
-    assert "Could not find 'motivator/nope'" in err and "random" in err and "hybrid" in err
+    assert ("motivator=nope: Could not find 'motivator/nope'. Available options in 'motivator': albl, ee, hybrid, me,"
+            " medo, mein, random") in err
+    assert len(err.strip().splitlines()) == 1, err
 
 
 def test_wrong_type_names_the_key(tmp_path: Path) -> None:
     err = bad("collect.trials=many", cwd=tmp_path)
-    assert "collect.trials" in err and "many" in err
+    assert err.strip() == "graspal: collect.trials='many': expected int", err
 
 
 def test_negative_count_names_key_value_and_expectation(tmp_path: Path) -> None:
@@ -89,7 +94,7 @@ def test_non_editable_wheel_ships_its_config(tmp_path: Path) -> None:
     )
     out = subprocess.run(
         [sys.executable, "-c", "import graspal, sys; print(graspal.__file__); sys.argv=['graspal','--help'];"
-         "from graspal.cli import main; main()"],
+         "from graspal.__main__ import main; main()"],
         cwd=tmp_path, env={"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin"}, capture_output=True, text=True,
     )
     assert out.returncode == 0, out.stderr
@@ -101,3 +106,11 @@ def test_non_editable_wheel_ships_its_config(tmp_path: Path) -> None:
 def test_version_names_graspal_s_own(tmp_path: Path, flag: str) -> None:
     out = run_graspal(flag, cwd=tmp_path)
     assert out.returncode == 0 and out.stdout.startswith(f"graspal {graspal.__version__} (Hydra "), out.stderr
+
+
+def test_task_name_names_the_default_output_directory(tmp_path: Path) -> None:
+    out = run_graspal("task_name=demo", "--cfg", "all", "--resolve", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    when = r"\d{4}-\d\d-\d\d/\d\d-\d\d-\d\d"
+    assert re.search(rf"\n  run:\n    dir: outputs/demo/{when}\n", out.stdout), out.stdout[:3000]
+    assert re.search(rf"\n  sweep:\n    dir: outputs/demo/multirun/{when}\n", out.stdout), out.stdout[:3000]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 from conftest import compose_run, run_graspal
-from fault_helpers import one_line, refused
+from fault_helpers import one_line, refused, started_run
 
 from graspal.cli import STAGES
 from graspal.orchestrator import run_pipeline
@@ -103,3 +103,91 @@ def test_stages_in_any_order_run_in_pipeline_order(tmp_path: Path, collected: Pa
     import json
     manifest = json.loads((tmp_path / "run" / "manifest.json").read_text())
     assert manifest["stages"]["train"]["inputs"]["label"] == str(tmp_path / "run" / "label")
+
+
+# --- what Hydra refuses, and sections of stages that do not run: one line, exit 2, nothing left behind ------------
+
+HYDRA_REFUSALS = {  # arguments -> what the line names
+    "an unknown key": (["collect.bogus=1"], ["collect.bogus: unknown key", "trials, workers"]),
+    "an unknown key, near a known one": (["motivatr=me"], ["motivatr: unknown key", "did you mean 'motivator'?"]),
+    "a value of the wrong type": (["collect.trials=abc"], ["collect.trials='abc': expected int"]),
+    "an unknown group option": (["callbacks=early_stopping"],
+                                ["callbacks=early_stopping", "Available options in 'callbacks': lr_monitor,"
+                                 " model_summary, none"]),
+    "an override Hydra cannot parse": (["collect.trials=[1"], ["collect.trials=[1", "expected key=value"]),
+    "a renamed option": (["train.epochs=3"], ["train.epochs: renamed trainer.max_epochs"]),
+    "an unknown Trainer option": (["trainer.bogus=1"], ["trainer.bogus: unknown key", "+trainer.bogus=…"]),
+    "a task_name out of outputs/": (["task_name=../up"], ["task_name='../up'", "inside outputs/"]),
+}
+
+
+@pytest.mark.parametrize("case", list(HYDRA_REFUSALS))
+def test_what_hydra_refuses_is_one_line_and_exit_2_leaving_nothing(tmp_path: Path, case: str) -> None:
+    args, names = HYDRA_REFUSALS[case]
+    one_line(run_graspal("+backend=pybullet", "stages=[train]", *args, cwd=tmp_path), 2, *names)
+    assert not list(tmp_path.iterdir())
+
+
+UNRUN_SECTIONS = [  # overrides of a section whose stage is not chosen (stages=[label]) -> what the line names
+    (["+collect.bogus=1"], ["collect.bogus: unknown key"]),
+    (["collect.trials=-1"], ["collect.trials=-1"]),
+    (["+train.epochs=3"], ["train.epochs: renamed trainer.max_epochs"]),
+    (["train.batch_size=0"], ["train.batch_size=0"]),
+    (["trainer.max_epochs=0"], ["trainer.max_epochs=0"]),
+    (["+bogus=1"], ["bogus: unknown key", "the run takes"]),
+]
+
+
+@pytest.mark.parametrize("overrides, names", UNRUN_SECTIONS, ids=[" ".join(o) for o, _ in UNRUN_SECTIONS])
+def test_every_section_is_checked_whether_or_not_its_stage_runs(tmp_path: Path, overrides: list[str],
+                                                                names: list[str]) -> None:
+    cfg = compose_run(["+backend=pybullet", "stages=[label]", *overrides])
+    refused(lambda: run_pipeline(cfg, tmp_path / "run", STAGES), *names)
+    assert not (tmp_path / "run").exists()
+
+
+def test_a_section_of_a_stage_not_run_is_refused_by_the_command(tmp_path: Path) -> None:
+    one_line(run_graspal("+backend=pybullet", "stages=[train]", "collect.trials=-1", cwd=tmp_path), 2,
+             "collect.trials=-1")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_refused_rerun_leaves_its_run_directory_as_it_was(tmp_path: Path) -> None:
+    """A run directory a refused command enters: nothing added (no lock), its job log as long as before."""
+    run = started_run(tmp_path / "run")
+    (run / "graspal.log").write_text("an earlier attempt's log\n")
+    before = {p.name: p.read_bytes() for p in run.iterdir()}
+    one_line(run_graspal(f"hydra.run.dir={run}", cwd=tmp_path), 2, "need a backend")
+    assert {p.name: p.read_bytes() for p in run.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_trainer_options_override_without_a_plus_and_reach_the_trainer(tmp_path: Path) -> None:
+    from graspal.trainer_groups import check_trainer, trainer_factory
+    from graspal.training.trainer import build_trainer
+
+    args = ["trainer=cpu", "trainer.gradient_clip_val=1.0", "trainer.deterministic=true",
+            "trainer.accumulate_grad_batches=2", "trainer.precision=64-true"]
+    out = run_graspal("stages=[train]", *args, "--cfg", "job", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "gradient_clip_val: 1.0" in out.stdout and "deterministic: true" in out.stdout
+    cfg = compose_run(args)
+    check_trainer(cfg.trainer)
+    trainer = build_trainer(trainer_factory(cfg.trainer), [], [], None)
+    assert (trainer.gradient_clip_val, trainer.accumulate_grad_batches) == (1.0, 2)
+    assert type(trainer.accelerator).__name__ == "CPUAccelerator" and trainer.precision == "64-true"
+
+
+def test_the_trainer_group_lists_lightning_s_own_defaults(tmp_path: Path) -> None:
+    """Each option of trainer/default.yaml is a Trainer argument at Lightning's default, but those graspal chooses."""
+    import inspect
+
+    import lightning as L
+
+    chosen = {"max_epochs", "accelerator", "precision", "log_every_n_steps", "enable_model_summary"}
+    options = {k: v for k, v in compose_run().trainer.items() if k != "_target_"}
+    defaults = inspect.signature(L.Trainer.__init__).parameters
+    assert {"gradient_clip_val", "deterministic", "precision", "accumulate_grad_batches", "benchmark"} <= set(options)
+    for key, value in options.items():
+        assert key in defaults, key
+        assert key in chosen or value == defaults[key].default, (key, value, defaults[key].default)

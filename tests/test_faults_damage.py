@@ -76,6 +76,14 @@ def test_a_registered_network_with_a_foreign_config_is_one_line(tmp_path: Path) 
             "no_such_option")
 
 
+@pytest.mark.parametrize("config", [{"depth_min": float("nan")}, {"goal_scale": [0.1] * 6 + [float("inf")]}],
+                         ids=["NaN depth_min", "inf in goal_scale"])
+def test_a_checkpoint_s_recorded_config_has_its_numbers_checked_as_options_are(tmp_path: Path, config: dict) -> None:
+    path = checkpoint_naming(tmp_path / "best.ckpt", "graspal.networks.conv.ConvNet", config)
+    name = next(iter(config))
+    refused(lambda: network_from_checkpoint(path), str(path), f"{name}=", "finite number")
+
+
 # --- sources.json: relative, hashed, checked ----------------------------------------------------------------
 
 def sources_of(run: Path) -> dict:

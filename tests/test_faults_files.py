@@ -26,6 +26,7 @@ from graspal.orchestrator import run_pipeline
 from graspal.recording import read_trials
 from graspal.report.runs import load_sweep
 from graspal.training.checkpoint import load_weights, network_from_checkpoint
+from graspal.training.trainer import AtomicCheckpointIO
 
 QUERY = ["stages=[query]", *SMALL_QUERY]
 
@@ -95,6 +96,15 @@ def test_a_bad_best_ckpt_is_refused_naming_it(tmp_path: Path, case: str) -> None
     network = ConvNet(ConvNet.Config(input_height=24, input_width=32, conv_layers=1))
     refused(lambda: load_weights(network, path), str(path), "expected a checkpoint")
     refused(lambda: network_from_checkpoint(path), str(path), "expected a checkpoint")
+
+
+@pytest.mark.parametrize("case", list(BAD_TORCH_FILES))
+def test_lightning_reads_a_checkpoint_through_graspal_s_checked_reader(tmp_path: Path, case: str) -> None:
+    """Lightning's own read of last.ckpt (a resumed fit) takes tensors and plain data only, like graspal's check
+    before it: a file replaced between the two runs no code."""
+    path = tmp_path / "last.ckpt"
+    BAD_TORCH_FILES[case](path)
+    refused(lambda: AtomicCheckpointIO().load_checkpoint(path, weights_only=False), str(path), "expected a checkpoint")
 
 
 def without(name: str) -> Callable[[Path], None]:

@@ -18,11 +18,15 @@ from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import label_copy, one_line, refused, replace_array
 
 from graspal import artifacts, schema
+from graspal.api import motivator_named
 from graspal.cli import STAGES
+from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
 from graspal.orchestrator import run_pipeline
 from graspal.plugins import plugin_options
 from graspal.pool import Pool
+from graspal.motivators.base import QueryContext, UpdateRule
+from graspal.query.loop import choose
 from graspal.query.update import TorchUpdate
 from graspal.report.cli import main as report_main
 
@@ -242,15 +246,44 @@ def test_a_query_whose_update_diverges_stops_naming_query_lr(tmp_path: Path, col
 
 
 def test_the_update_checks_the_weights_after_its_steps_and_a_sane_one_passes() -> None:
+    network, pool = small_network_and_pool()
+    TorchUpdate(network, "adam", 1e-4, 4)(network, pool, np.arange(8), 3, torch.Generator().manual_seed(0))
+    assert all(bool(p.isfinite().all()) for p in network.parameters())
+    refused(lambda: TorchUpdate(network, "adam", 1e30, 4)(network, pool, np.arange(8), 3,
+                                                         torch.Generator().manual_seed(0)), "query.lr=1e+30")
+
+
+def small_network_and_pool() -> tuple[ConvNet, Pool]:
+    """A 1-conv network and eight samples of its input size, half of each label."""
     network = ConvNet(ConvNet.Config(conv_layers=1, input_height=24, input_width=32, hidden=16), seed=0)
     rng = np.random.default_rng(0)
     pool = Pool(torch.as_tensor(rng.uniform(0.4, 1.5, (8, 24, 32)), dtype=torch.float32),
                 torch.as_tensor(rng.normal(size=(8, 7)), dtype=torch.float32), torch.zeros(8, 1),
                 torch.as_tensor([0, 1] * 4))
-    TorchUpdate(network, "adam", 1e-4, 4)(network, pool, np.arange(8), 3, torch.Generator().manual_seed(0))
-    assert all(bool(p.isfinite().all()) for p in network.parameters())
-    refused(lambda: TorchUpdate(network, "adam", 1e30, 4)(network, pool, np.arange(8), 3,
-                                                         torch.Generator().manual_seed(0)), "query.lr=1e+30")
+    return network, pool
+
+
+@pytest.mark.parametrize("name, value", [("g", np.nan), ("s", np.inf)], ids=["NaN goal", "inf head angle"])
+def test_goal_probes_refuse_a_point_that_projects_to_no_pixel_not_a_segfault(name: str, value: float) -> None:
+    """A live robot's goal reaches the network without a file's checks; grid_sample would read out of bounds."""
+    _, pool = small_network_and_pool()
+    network = ConvNet(ConvNet.Config(conv_layers=1, input_height=24, input_width=32, hidden=16,
+                                     probes=ProbeConfig(enabled=True)), seed=0)
+    inputs = {"z": pool.z[:4], "g": pool.g[:4].clone(), "s": pool.s[:4].clone()}
+    inputs[name][1, 0] = value
+    with torch.no_grad():
+        refused(lambda: network(inputs["z"], inputs["g"], inputs["s"]), "goal probes", "1 of 4 samples",
+                "finite goals g")
+
+
+def test_ee_s_look_ahead_that_diverges_stops_naming_query_lr() -> None:
+    network, pool = small_network_and_pool()
+    rows = np.arange(8)
+    context = QueryContext(pool.candidates(rows[2:]), pool.candidates(rows), UpdateRule("adam", 1e30, 1), 4,
+                           torch.Generator().manual_seed(0), pool.candidates(rows[:2]), pool.y[:2])
+    scores = motivator_named("ee").scores(network, context)
+    assert not bool(scores.isfinite().all())  # the look-ahead's steps at lr = 1e30 overflow
+    refused(lambda: choose(scores, 6, "ee", 1e30), "query.lr=1e+30", "motivator ee's scores", "of 6 not finite")
 
 
 def test_graspal_report_refuses_a_nan_query_time_in_one_line(tmp_path: Path, collected: Path) -> None:

@@ -56,13 +56,17 @@ def contended(tmp_path_factory: pytest.TempPathFactory) -> dict:
     run = tmp / "run"
     first = start(*COLLECT, f"hydra.run.dir={run}", cwd=tmp)
     wait_for(lambda: holds_lock(run, first), 120, "the first collect to take the lock")
-    cfg = compose_run([*COLLECT, "seed=1"])
-    began = time.perf_counter()
-    with pytest.raises(Exception) as caught:
-        run_pipeline(cfg, run, STAGES)
-    seconds = time.perf_counter() - began
-    second = subprocess.run([GRASPAL, *COLLECT, "seed=1", f"hydra.run.dir={run}"], cwd=tmp, env=ENV,
-                            capture_output=True, text=True, timeout=120)
+    first.send_signal(signal.SIGSTOP)  # held, lock and all, until both tries are made: they meet it working
+    try:
+        cfg = compose_run([*COLLECT, "seed=1"])
+        began = time.perf_counter()
+        with pytest.raises(Exception) as caught:
+            run_pipeline(cfg, run, STAGES)
+        seconds = time.perf_counter() - began
+        second = subprocess.run([GRASPAL, *COLLECT, "seed=1", f"hydra.run.dir={run}"], cwd=tmp, env=ENV,
+                                capture_output=True, text=True, timeout=120)
+    finally:
+        first.send_signal(signal.SIGCONT)
     result = {"run": run, "pid": first.pid, "error": caught.value, "seconds": seconds, "command": second}
     result["first"] = finish(first)
     return result

@@ -198,6 +198,18 @@ def test_a_deleted_stage_is_made_again_not_skipped_as_done(tmp_path: Path, colle
     assert RunDir(run).done("collect") is not None
 
 
+def test_a_stage_directory_linked_out_of_the_run_is_refused_and_nothing_written_there(
+        tmp_path: Path, collected_run: Path) -> None:
+    run = Path(shutil.copytree(collected_run, tmp_path / "run", ignore=shutil.ignore_patterns(".graspal.lock")))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (run / "label").symlink_to(elsewhere)
+    cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=2", "collect.workers=1"])
+    refused(lambda: run_pipeline(cfg, run, STAGES), str(run / "label"), f"a link to {elsewhere}",
+            "outside the run directory")
+    assert not any(elsewhere.iterdir())
+
+
 def test_an_input_deleted_from_the_earlier_run_is_missing_not_done(tmp_path: Path, collected_run: Path) -> None:
     earlier = Path(shutil.copytree(collected_run, tmp_path / "earlier", ignore=shutil.ignore_patterns(".graspal.lock")))
     shutil.rmtree(earlier / "collect")

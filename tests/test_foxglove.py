@@ -1,5 +1,5 @@
 """A real pybullet trial recorded to a real MCAP shard, as Foxglove reads it: the robot's frames, the scene,
-the wall clock, and the layout shipped with graspal."""
+the run's timeline, the layout shipped with graspal and the one a collect run writes."""
 
 from __future__ import annotations
 
@@ -19,18 +19,18 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 from mcap_protobuf.schema import build_file_descriptor_set
 from pybullet_utils.bullet_client import BulletClient
+from conftest import run_graspal
 from test_pybullet_backend import TARGET_X, single_object
 
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.catalog import CATALOG
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
-from graspal.recording import FOXGLOVE_LAYOUT, ShardWriter, read_trials
+from graspal.recording import FOXGLOVE_LAYOUT, LAYOUT_NAME, SLOT_NS, ShardWriter, layout, read_trials
 from graspal.recording.scene3d import pose_of, rotation
 from graspal.robot_model import HAND_LINK, URDF
 from graspal.trial import Trial
 
-DAY = 86_400 * 10**9  # ns
 
 
 @dataclass
@@ -87,15 +87,14 @@ def test_transforms_and_scene_use_foxglove_published_schemas(recorded: Recorded)
             text_format.MessageToString(cls.FromString(data)) for data in raw(recorded.path, topic)]
 
 
-def test_log_times_are_the_recordings_wall_clock(recorded: Recorded) -> None:
+def test_log_times_are_the_trials_simulated_time_in_its_minute(recorded: Recorded) -> None:
     start, end = recorded.clock
     trial = recorded.trial
-    assert start <= trial.wall_start <= end
+    assert start <= trial.wall_start <= end  # when it ran, on the wall clock: its start message says
     with recorded.path.open("rb") as f:
         times = [m.log_time for _, _, m in make_reader(f).iter_messages()]
-    assert min(times) == trial.wall_start
-    assert max(times) == trial.wall_start + round(trial.traces["compress"].t[-1] * 1e9)
-    assert all(abs(t - start) < DAY for t in times)
+    assert min(times) == 3 * SLOT_NS  # trial 3: minute 3 of its run's timeline
+    assert max(times) == 3 * SLOT_NS + round(trial.traces["compress"].t[-1] * 1e9) < 4 * SLOT_NS
     assert next(read_trials(recorded.path)).wall_start == trial.wall_start
 
 
@@ -147,7 +146,7 @@ def test_transforms_place_the_camera_and_hands_at_each_frame(recorded: Recorded)
 def test_scene_shows_the_objects_as_boxes_and_the_goal_as_spheres(recorded: Recorded) -> None:
     trial = recorded.trial
     ((log_time, _, update),) = messages(recorded.path, "/scene")
-    assert log_time == trial.wall_start
+    assert log_time == 3 * SLOT_NS
     assert [d.type for d in update.deletions] == [update.deletions[0].ALL]  # the trial before is cleared
     box, goal = update.entities
     assert (box.frame_id, box.id, goal.frame_id, goal.id) == ("world", "object/0", "torso", "goal")
@@ -183,3 +182,39 @@ def test_the_shipped_layout_shows_topics_a_shard_has(recorded: Recorded) -> None
     def leaves(node: object) -> set[str]:
         return {node} if isinstance(node, str) else {x for child in ("first", "second") for x in leaves(node[child])}
     assert leaves(layout["layout"]) == set(panels)
+
+
+def test_a_layout_plots_the_controllers_named() -> None:
+    shipped = json.loads(FOXGLOVE_LAYOUT.read_text())
+    assert layout(["reach", "compress"]) == shipped  # the shipped layout: graspal's whole Control Basis
+    only = layout(["compress", "compress"])
+    assert [p["value"] for p in only["configById"]["Plot!phi"]["paths"]] == ["/graspal/control/compress.phi"]
+    assert {k: v for k, v in only["configById"].items() if k != "Plot!phi"} == {
+        k: v for k, v in shipped["configById"].items() if k != "Plot!phi"}
+    with pytest.raises(ValueError, match="at least one controller"):
+        layout([])
+
+
+def test_two_workers_of_a_collect_run_share_no_time_and_its_layout_follows_its_controller(tmp_path: Path) -> None:
+    """A real collect run (2 workers, REACH alone): its shards' trials each in their own minute, none in the
+    future, and beside them a layout plotting REACH's φ, the controller that ran."""
+    run = tmp_path / "run"
+    out = run_graspal("+backend=pybullet", "stages=[collect]", "controller=reach", "collect.trials=4",
+                      "collect.workers=2", f"hydra.run.dir={run}", cwd=tmp_path)
+    returned = time.time_ns()
+    assert out.returncode == 0, out.stderr[-3000:]
+    spans: dict[int, list[int]] = {}
+    for shard in sorted((run / "collect").glob("shard-*.mcap")):
+        with shard.open("rb") as f:
+            for _, _, m in make_reader(f).iter_messages():
+                tid = m.log_time // SLOT_NS
+                spans.setdefault(tid, []).append(m.log_time)
+    assert sorted(spans) == [0, 1, 2, 3]  # trial i in minute i, whichever shard holds it
+    assert max(max(times) for times in spans.values()) <= returned
+    by_trial = {t.trial_id: t for shard in (run / "collect").glob("shard-*.mcap") for t in read_trials(shard)}
+    for tid, times in spans.items():
+        assert min(times) == tid * SLOT_NS
+        assert max(times) == tid * SLOT_NS + round(by_trial[tid].traces["reach"].t[-1] * 1e9)
+    written = json.loads((run / "collect" / LAYOUT_NAME).read_text())
+    assert written == layout(["reach"])
+    assert {name for t in by_trial.values() for name in t.traces} == {"reach"}

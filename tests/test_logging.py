@@ -103,7 +103,7 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
     ("+trainer.gradient_clip=1", r"trainer.gradient_clip: not an argument of lightning.pytorch.Trainer"),
     ("+trainer.devices=2", r"trainer.devices: set by graspal \(the train stage runs in one process"),
     ("trainer.max_epochs=0", r"trainer.max_epochs=0: expected a positive number of epochs"),
-    ("+trainer.gradient_clip_algorithm=sideways", r"trainer: .*gradient_clip_algorithm"),
+    ("trainer.gradient_clip_algorithm=sideways", r"trainer \(accelerator=.*\): `gradient_clip_algorithm` sideways"),
     ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv._target_=.graspal.nowhere.Logger.: cannot import it"),
     ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: logging_interval should be"),
 ])

@@ -11,11 +11,16 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 from conftest import SMALL_QUERY, SMALL_TRAIN, STAGES, compose_run, run_graspal
 
-from graspal import artifacts
+from graspal import artifacts, schema
 from graspal.orchestrator import run_pipeline
+from graspal.errors import InputError
+from graspal.query.sources import LIVE_TRIALS
+from graspal.trainer_groups import GRASPAL_CHOSEN
 from graspal.recording import read_trials, scan
+from graspal.training.predict import predict_trials
 
 
 def trial_ids(run: Path) -> list[int]:
@@ -99,8 +104,36 @@ def test_live_queries_execute_and_record_each_chosen_grasp(tmp_path: Path, colle
     summary = json.loads(artifacts.QUERY_SUMMARY.of_run(tmp_path).read_text())
     assert summary["mode"] == "live" and summary["motivator"] == "MaxEntropy"  # no option named: the class
     executed = list(read_trials(artifacts.QUERY_TRIALS.of_run(tmp_path)))
-    assert [t.trial_id for t in executed] == [1, 2, 3]
+    assert [t.trial_id for t in executed] == [LIVE_TRIALS + 1, LIVE_TRIALS + 2, LIVE_TRIALS + 3]
     assert [r.label for r in artifacts.read_curve(tmp_path / "query")[1:]] == [t.label for t in executed]
+
+
+def test_the_episode_s_last_network_is_scored_per_trial_on_every_novel_split(tmp_path: Path, collected: Path) -> None:
+    cfg = compose_run(["motivator=me", "stages=[query]", f"from_run={collected}", "network=conv1", *SMALL_QUERY])
+    metrics = run_pipeline(cfg, tmp_path, STAGES)["query"]
+    final = json.loads(artifacts.QUERY_SUMMARY.of_run(tmp_path).read_text())["final_network_per_trial"]
+    assert set(final) == {"predictions_per_trial", "val", "test", "near"} and final["predictions_per_trial"] == 5
+    network = schema.build(cfg.network, "network", seed=0)  # the state's weights replace its own
+    network.load_state_dict(torch.load(tmp_path / "query" / "state.pt", weights_only=True)["network"])
+    for split in ("val", "test", "near"):
+        trials = predict_trials(network, artifacts.read_samples(collected / "label", split), 5)
+        assert final[split]["n"] == len(trials.y) == 5  # the collected fixture's 5 trials of each novel set
+        assert final[split]["accuracy"] == float((trials.y == trials.predicted).mean())
+    assert metrics["final_normalised_error_per_trial"] == final["test"]["normalised_error"]
+
+
+def test_a_trainer_argument_at_lightning_s_default_is_the_run_without_it(tmp_path: Path, collected: Path) -> None:
+    """trainer/default.yaml lists Trainer arguments at Lightning's defaults (to override without +): a run made
+    before they were listed, or with one set to its default, is the same run; another value is another run."""
+    train = ["stages=[train]", f"from_run={collected}", "network=conv1", *SMALL_TRAIN]
+    run_pipeline(compose_run(train), tmp_path, STAGES)
+    record = json.loads((tmp_path / "manifest.json").read_text())["stages"]["train"]
+    assert set(record["config"]["trainer"]) == set(GRASPAL_CHOSEN)  # as before the arguments were listed
+    again = run_pipeline(compose_run([*train, "trainer.gradient_clip_val=null", "trainer.deterministic=null"]),
+                         tmp_path, STAGES)
+    assert again["train"] == record["metrics"]  # found done: the same run
+    with pytest.raises(InputError, match="trainer.gradient_clip_val"):
+        run_pipeline(compose_run([*train, "trainer.gradient_clip_val=1.0"]), tmp_path, STAGES)
 
 
 def test_main_job_end_to_end_prints_where_and_what(tmp_path: Path) -> None:

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import logging
 import math
 import signal
 import subprocess
 import sys
+import time
 from dataclasses import fields
 from pathlib import Path
 
@@ -19,7 +21,7 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 from mcap_protobuf.decoder import DecoderFactory
 
-from graspal.recording import FORMAT_VERSION, ShardError, ShardWriter, read_header, read_trials, scan
+from graspal.recording import FORMAT_VERSION, SLOT_NS, ShardError, ShardWriter, read_header, read_trials, scan
 from graspal.recording.scene3d import quaternion, rotation
 from graspal.recording.writer import WRITER
 from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
@@ -28,6 +30,7 @@ H, W = 120, 160
 CONFIG = "backend:\n  _target_: graspal.backends.pybullet.PybulletBackend\nseed: 7\n"
 WALL = 1_700_000_000 * 10**9  # a wall-clock time, ns since the epoch (November 2023)
 FRAMES = ("head", "camera", "left_hand", "right_hand")
+FOXGLOVE_ABSOLUTE = 20 * 365 * 86_400 * 10**9  # ns: Foxglove shows earlier times as durations (isAbsoluteTime)
 
 
 def random_pose(rng: np.random.Generator) -> np.ndarray:
@@ -347,21 +350,56 @@ def log_times(path: Path) -> dict[int, tuple[int, int]]:
     return spans
 
 
-def test_trials_lie_at_their_wall_clock_times_and_never_overlap(tmp_path: Path) -> None:
-    early, late = synthetic_trial(0), synthetic_trial(1)
-    late.wall_start = early.wall_start + 5 * 10**8  # began 0.5 s after the first, which lasts 0.9 s
-    later = synthetic_trial(2)
+def test_trials_lie_on_the_runs_timeline_one_minute_per_trial_id(tmp_path: Path) -> None:
+    """Two workers' shards (even and odd ids), trials begun at the same wall-clock instant: each trial's messages
+    lie in its own minute, none shared across the shards, none later than the moment of writing."""
+    trials = [synthetic_trial(i, n_frames=2 + i) for i in range(6)]
+    for trial in trials:
+        trial.wall_start = WALL  # as two parallel workers would start them
+    shards = [tmp_path / "shard-0.mcap", tmp_path / "shard-1.mcap"]
+    write_shard(shards[0], trials[0::2])
+    write_shard(shards[1], trials[1::2])
+    written = time.time_ns()
+    spans = {**log_times(shards[0]), **log_times(shards[1])}
+    assert spans == {i: (i * SLOT_NS, i * SLOT_NS + 9 * 10**8) for i in range(6)}  # compress's last step at 0.9 s
+    for shard in shards:  # every message, depth and transforms included, inside its trial's span
+        with shard.open("rb") as f:
+            for _, channel, message in make_reader(f).iter_messages():
+                assert any(a <= message.log_time <= b for a, b in spans.values()), channel.topic
+                assert message.log_time <= written and message.publish_time == message.log_time
+    assert max(b for _, b in spans.values()) < FOXGLOVE_ABSOLUTE  # Foxglove shows durations, not 1970 dates
+    back = [t for shard in shards for t in read_trials(shard)]
+    assert sorted(t.trial_id for t in back) == list(range(6)) and {t.wall_start for t in back} == {WALL}
+
+
+def test_a_shard_s_times_depend_on_its_trials_alone(tmp_path: Path) -> None:
+    """Written in another order, on another shard, or resumed: each trial keeps its minute, and the same trials
+    give the same bytes whatever the wall clock said while writing."""
+    trials = [synthetic_trial(i) for i in (4, 1, 7)]
+    write_shard(tmp_path / "a.mcap", trials)
+    assert log_times(tmp_path / "a.mcap") == {i: (i * SLOT_NS, i * SLOT_NS + 9 * 10**8) for i in (4, 1, 7)}
+    with ShardWriter(tmp_path / "b.mcap", CONFIG, {"worker": "0"}) as writer:
+        writer.write(trials[0])
+    with ShardWriter(tmp_path / "b.mcap", CONFIG, {"worker": "0"}, resume=True) as writer:
+        for trial in trials[1:]:
+            writer.write(trial)
+    assert (tmp_path / "b.mcap").read_bytes() == (tmp_path / "a.mcap").read_bytes()
+
+
+def test_a_trial_longer_than_its_minute_is_kept_and_named(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    long = synthetic_trial(3)
+    long.traces["compress"].append(61.5, 0.1, 0.0, ControllerState.CONVERGED)
     path = tmp_path / "shard-0.mcap"
-    write_shard(path, [early, late, later])
-    spans = log_times(path)
-    assert spans[0] == (early.wall_start, early.wall_start + 9 * 10**8)
-    assert spans[1][0] == (spans[0][1] // 10**9 + 2) * 10**9  # pushed past the first, on a whole second
-    assert spans[2][0] == later.wall_start  # where the clock says: after the second
-    back = list(read_trials(path))
-    assert [t.wall_start for t in back] == [early.wall_start, spans[1][0], later.wall_start]
-    with path.open("rb") as f:  # every message, depth and transforms included, inside its trial's span
-        for _, channel, message in make_reader(f).iter_messages():
-            assert any(a <= message.log_time <= b for a, b in spans.values()), channel.topic
+    with caplog.at_level(logging.WARNING, logger="graspal.recording.writer"):
+        write_shard(path, [synthetic_trial(2), long])
+    (record,) = caplog.records
+    assert record.getMessage() == (f"{path}: trial 3 lasts 61.5 s, more than the 60 s each trial has on the run's "
+                                   "timeline: in Foxglove it overlaps trial 4")
+    assert [t.trial_id for t in read_trials(path)] == [2, 3]
+    negative = synthetic_trial(1)
+    negative.trial_id = -1
+    with pytest.raises(ValueError, match=r"trial -1: expected a trial id ≥ 0"):
+        write_shard(tmp_path / "negative.mcap", [negative])
 
 
 V1_SHARD = Path(__file__).parent / "data" / "shard-v1.mcap"
@@ -391,22 +429,67 @@ def v1_trial(trial_id: int) -> Trial:
 
 
 def test_a_version_1_shard_still_reads(tmp_path: Path) -> None:
-    assert read_header(V1_SHARD).format_version == 1 and FORMAT_VERSION == 2
+    assert read_header(V1_SHARD).format_version == 1 and FORMAT_VERSION == 3
     back = list(read_trials(V1_SHARD))
     assert [t.trial_id for t in back] == [0, 1]
     for i, trial in enumerate(back):
         assert_same_trial(v1_trial(i), trial)  # no poses, no object sizes: version 1 had none
-    # resuming it re-encodes its trials in version 2, keeping every one and their timeline
+    assert_resumed_in_this_version(tmp_path, V1_SHARD, [v1_trial(i) for i in range(2)])
+
+
+V2_SHARD = Path(__file__).parent / "data" / "shard-v2.mcap"
+
+
+def v2_trial(trial_id: int) -> Trial:
+    """The trials 0 and 2 of ``data/shard-v2.mcap``, written by graspal's format version 2 from these values."""
+    rng = np.random.default_rng(200 + trial_id)
+    reach = Trace()
+    for k in range(3):
+        reach.append(0.025 * k, float(rng.normal()), float(rng.normal()), ControllerState.TRANSIENT)
+    reach.append(0.075, 0.001, 0.0, ControllerState.CONVERGED)
+    depth = [np.round(rng.uniform(0.4, 1.5, (6, 8)), 2).astype(np.float32) for _ in range(2)]
+    depth[1][2, 3] = np.nan
+    camera = np.eye(4)
+    camera[:3, 3] = (0.07, 0.0, 0.84)
+    return Trial(
+        trial_id=trial_id, seed=700 + trial_id, split="val",
+        goal=Goal((0.3, 0.1, 0.2), (0.3, -0.1, 0.2), 12.0),
+        camera=Camera(8, 6, np.array([[6.0, 0, 3.5], [0, 6.0, 2.5], [0, 0, 1]]), camera),
+        objects=[SceneObject("box", (0.3, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0), "target", (0.1, 0.2, 0.3))],
+        joint_names=["head_tilt", "l_elbow"],
+        frames=[Frame(t=0.05 * i, depth=depth[i], head_angle=1.0, joints=np.array([1.0, 0.1 * i]),
+                      controller="reach", state=ControllerState.TRANSIENT,
+                      poses={"camera": camera, "left_hand": np.eye(4)}) for i in range(2)],
+        traces={"reach": reach}, wall_start=WALL + trial_id * 5 * 10**9,  # version 2: log times on the wall clock
+        contacts=[(0.075, 0.0, 0.5)], outcome=ControllerState.CONVERGED)
+
+
+def test_a_version_2_shard_still_reads(tmp_path: Path) -> None:
+    assert read_header(V2_SHARD).format_version == 2
+    back = list(read_trials(V2_SHARD))
+    assert [t.trial_id for t in back] == [0, 2]
+    for trial in back:
+        assert_same_trial(v2_trial(trial.trial_id), trial)  # its wall-clock start read from its log times
+    assert_resumed_in_this_version(tmp_path, V2_SHARD, [v2_trial(0), v2_trial(2)])
+
+
+def assert_resumed_in_this_version(tmp_path: Path, old: Path, trials: list[Trial]) -> None:
+    """Resuming a copy of the shard ``old`` (holding ``trials``) re-encodes them in this format version: every one
+    kept with its wall-clock start, moved onto the run's timeline, the new trial after them."""
     path = tmp_path / "shard-0.mcap"
-    path.write_bytes(V1_SHARD.read_bytes())
+    path.write_bytes(old.read_bytes())
+    added = synthetic_trial(5)
     with ShardWriter(path, CONFIG, resume=True) as writer:
-        assert writer.trial_ids == (0, 1)
-        writer.write(synthetic_trial(2))
-    assert read_header(path).format_version == 2
+        assert writer.trial_ids == tuple(t.trial_id for t in trials)
+        writer.write(added)
+    assert read_header(path).format_version == FORMAT_VERSION
     back = list(read_trials(path))
-    for i in range(2):
-        assert_same_trial(v1_trial(i), back[i])
-    assert_same_trial(synthetic_trial(2), back[2])
+    for want, got in zip([*trials, added], back, strict=True):
+        assert_same_trial(want, got)
+    assert sorted(log_times(path).items()) == [
+        (t.trial_id, (t.trial_id * SLOT_NS, t.trial_id * SLOT_NS + round(max(max(tr.t) for tr in t.traces.values())
+                                                                           * 1e9)))
+        for t in sorted([*trials, added], key=lambda t: t.trial_id)]
 
 
 def test_poses_survive_their_quaternions() -> None:

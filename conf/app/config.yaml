@@ -13,9 +13,10 @@ defaults:
 # The main job's sizes: a demo that finishes in a few minutes on a 2-core laptop. The papers' sizes
 # (512 trials, 250 epochs, |L| = 1000, …) come with +experiment=takahashi2018 or +experiment=wong2016.
 # Chosen so that the whole job ends in about 5 minutes on a quiet 2-core machine: 225 training trials and
-# 45 on each set of novel objects (validation, sealed test, near twins), one worker per core; Adam (000
-# §IV-B) at 3e-4, its epoch chosen on the validation objects; 25 live queries over |U_s| = 100 candidate
-# goals and |U_e| = 32 (000's 200 and 64 make Hybrid's look-ahead four times as costly).
+# 45 on each set of novel objects (validation, sealed test, near twins), one worker per core; Adam
+# (Takahashi et al. 2018 §IV-B) at 3e-4, its epoch chosen on the validation objects; 25 live queries over
+# |U_s| = 100 candidate goals and |U_e| = 32 (Takahashi et al. 2018's 200 and 64 make Hybrid's look-ahead
+# four times as costly).
 collect:
   trials: 360
   novel_fraction: 0.375     # 135 of 360 trials on novel objects, 45 per set
@@ -35,13 +36,15 @@ hydra:
   callbacks:
     graspal_sweep:           # one sweep at a time in a sweep directory
       _target_: graspal.sweep_lock.SweepLock
+    graspal_job_dir:         # a refused run leaves its directory as it found it
+      _target_: graspal.job_dirs.JobDirWatch
   job:
     name: graspal
     chdir: false
-  run:
-    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  run:                       # task_name names the output directory
+    dir: outputs/${task_name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
-    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: outputs/${task_name}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
   help:
     app_name: graspal
@@ -49,7 +52,8 @@ hydra:
       graspal — a robot learns, from its own labelled trials, which grasps a scene affords.
       Stages: ${graspal_stages:} (choose with stages=[...]; they run in this order).
       Main job: graspal +backend=pybullet motivator=hybrid
-      A report over runs or a sweep: graspal report DIR [DIR ...]
+      Subcommands (graspal <subcommand> --help for each):
+      ${graspal_subcommands:}
     footer: |
       Choose a backend with +backend=<option>; sweep with -m (e.g. -m motivator=me,ee seed=0,1).
       Use --hydra-help for Hydra's own flags.

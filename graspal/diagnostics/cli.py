@@ -1,22 +1,19 @@
 """`graspal learnability RUN [options]`: how learnable a collected run's labels are (a printed table).
 
-Reads the run's recorded trials (``RUN/collect``), prints and writes ``learnability.md`` and
-``learnability.json``: the geometry baseline per training-set size (:mod:`.geometry_baseline`), the outcome
-against the paddles' overlap with the target (:mod:`.overlap`) and, on a pybullet run, the label
-repeatability of replayed trials (:mod:`.repeatability`).
+Reads the run's recorded trials (RUN/collect), prints and writes learnability.md and learnability.json: the
+geometry baseline per training-set size (a classifier on the simulator's privileged geometry), the outcome
+against the paddles' overlap with the target and, on a pybullet run, the label repeatability of replayed
+trials.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from dataclasses import asdict
 from itertools import chain, islice
 from pathlib import Path
-
-from omegaconf import OmegaConf
 
 from graspal.errors import InputError, require
 
@@ -34,25 +31,32 @@ def _table(header: tuple[str, ...], rows: list[tuple]) -> list[str]:
         ["| " + " | ".join(c) + " |" for c in cells[1:]]
 
 
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="graspal learnability", description=__doc__)
+def parser() -> argparse.ArgumentParser:
+    """The command's arguments, each with its default."""
+    parser = argparse.ArgumentParser(prog="graspal learnability", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run", type=Path, help="a run directory with a finished collect stage")
     parser.add_argument("--sizes", type=int, nargs="*", default=[],
                         help="training-object trial counts for the geometry baseline (default: all of them)")
-    parser.add_argument("--replays", type=int, default=3, help="replays per trial (0: skip repeatability)")
-    parser.add_argument("--replay-trials", type=int, default=40, help="how many recorded trials to replay")
-    parser.add_argument("--position-sd", type=float, default=0.003, help="object position jitter per replay, m")
-    parser.add_argument("--yaw-sd", type=float, default=0.03, help="object yaw jitter per replay, rad")
-    parser.add_argument("--out", type=Path, help="where to write (default RUN/learnability)")
-    args = parser.parse_args(argv)
-    try:
-        return _run(args)
-    except InputError as err:
-        print(f"graspal learnability: {err}", file=sys.stderr)
-        return 2
+    parser.add_argument("--replays", type=int, default=3,
+                        help="replays per trial; 0 skips the repeatability check (default: %(default)s)")
+    parser.add_argument("--replay-trials", type=int, default=40,
+                        help="how many recorded trials to replay (default: %(default)s)")
+    parser.add_argument("--position-sd", type=float, default=0.003,
+                        help="object position jitter per replay, in m (default: %(default)s)")
+    parser.add_argument("--yaw-sd", type=float, default=0.03,
+                        help="object yaw jitter per replay, in rad (default: %(default)s)")
+    parser.add_argument("--out", type=Path, help="where to write (default: RUN/learnability)")
+    return parser
+
+
+def main(argv: list[str]) -> int:
+    return _run(parser().parse_args(argv))
 
 
 def _run(args: argparse.Namespace) -> int:
+    from omegaconf import OmegaConf
+
     from graspal import schema
     from graspal.diagnostics.features import features
     from graspal.diagnostics.geometry_baseline import geometry_baseline

@@ -11,7 +11,7 @@ are recorded beside it; Q_t adds CT to t per query, and the update only when ask
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -57,6 +57,11 @@ class LearningCurve:
         if self.queries == 0:
             raise ValueError(f"learning curve: no queries, so no {name} per query")
         return float(getattr(self, name)[1:].mean())
+
+    def with_selection_s(self, seconds: float) -> LearningCurve:
+        """The same episode with every query's CT ``seconds`` (measured apart, e.g. another implementation's);
+        its accuracy, robot time and update kept."""
+        return replace(self, selection_s=np.full(self.accuracy.shape, seconds, dtype=np.float64))
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from graspal.errors import InputError
 from graspal.networks.config import ProbeConfig
 from graspal.robot_model import LINK_R_OPTICAL
 from graspal.trial import Camera
@@ -98,6 +99,10 @@ class GoalProbes(nn.Module):
         height, width = self.input_size
         u, v, z = self.project(self.points(g), s)
         grid = torch.stack([(u + 0.5) / width * 2 - 1, (v + 0.5) / height * 2 - 1], -1).unsqueeze(2)
+        finite = torch.isfinite(grid).flatten(1).all(1)
+        if not bool(finite.all()):  # grid_sample reads out of bounds on a non-finite point
+            raise InputError(f"goal probes: {int((~finite).sum())} of {len(finite)} samples project to no pixel; "
+                             "expected finite goals g (metres) and head angles s (radians)")
         seen = F.grid_sample(depth.view(-1, 1, *depth_map_size(height, width)), grid.to(depth.dtype),
                              mode="bilinear", padding_mode="border", align_corners=False)[:, 0, :, 0]
         return ((seen - z) / self.config.scale).clamp(-CLIP, CLIP)

@@ -39,6 +39,7 @@ from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update
 from graspal.samples import Samples
 from graspal.training.predict import accuracy
+from graspal.training.step import Diverged
 
 Accuracy = Callable[[GraspNetwork, Pool], float]  # novel-object test accuracy of the network
 
@@ -53,12 +54,16 @@ def episode_streams(seed: int) -> tuple[np.random.Generator, torch.Generator, to
     )
 
 
-def choose(scores: torch.Tensor, n: int, name: str) -> int:
-    """x* = argmax (the first of equal maxima), refusing scores of the wrong shape or not finite."""
+def choose(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> int:
+    """x* = argmax (the first of equal maxima), refusing scores of the wrong shape or not finite; with the
+    query's ``lr``, scores not finite are divergence (EE's and Hybrid's look-ahead steps at that rate)."""
     if tuple(scores.shape) != (n,):
         raise RuntimeError(f"motivator {name}: {tuple(scores.shape)} scores for {n} candidates")
     if not bool(torch.isfinite(scores).all()):
-        raise RuntimeError(f"motivator {name}: {int((~torch.isfinite(scores)).sum())} scores are not finite")
+        bad = f"{int((~torch.isfinite(scores)).sum())} of {n}"
+        if lr is not None:
+            raise Diverged("query", f"in motivator {name}'s scores ({bad} not finite)", "query.lr", lr)
+        raise RuntimeError(f"motivator {name}: {bad} scores are not finite")
     return int(torch.argmax(scores))
 
 
@@ -207,7 +212,7 @@ class Episode:
         known = pool.candidates(np.asarray(self.labelled)), pool.y[self.labelled]  # L and its γ
         drawn = device_clock(self.device)
         context = QueryContext(candidates, pool.candidates(u_e), self.rule, config.batch_size, self.generator, *known)
-        choice = choose(self.motivator.scores(network, context), len(candidates), self.name)
+        choice = choose(self.motivator.scores(network, context), len(candidates), self.name, config.lr)
         chosen = device_clock(self.device)
         notes = self.motivator.notes() if hasattr(self.motivator, "notes") else {}
         index = self.source.answer(pool, candidates, choice, len(self.curve))  # x*'s pool row, its label revealed

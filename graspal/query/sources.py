@@ -66,6 +66,9 @@ class PoolSource:
         return None
 
 
+LIVE_TRIALS = 1_000_000  # query k's scene seed and trial id: LIVE_TRIALS + k, apart from any collected trial's
+
+
 class LiveSource:
     """Live queries on a robot: one new scene per query, |U_s| sampled goals, the choice executed."""
 
@@ -94,7 +97,7 @@ class LiveSource:
 
     def candidates(self, pool: Pool, unlabelled: np.ndarray, rng: np.random.Generator, size: int | None,
                    query: int) -> Candidates:
-        seen = self.backend.new_scene(trial_seed(self.seed, 1_000_000 + query), "train")
+        seen = self.backend.new_scene(trial_seed(self.seed, LIVE_TRIALS + query), "train")
         goals = [self.backend.sample_goal(rng) for _ in range(size or self.goals)]
         self._scene = (query, goals)
         n, device = len(goals), pool.y.device
@@ -106,9 +109,9 @@ class LiveSource:
 
     def answer(self, pool: Pool, candidates: Candidates, choice: int, query: int) -> int | None:
         assert self._scene is not None and self._scene[0] == query, "answer() before candidates()"
-        trial = self.backend.execute(self._scene[1][choice], self.controller, trial_id=query)
+        trial = self.backend.execute(self._scene[1][choice], self.controller, trial_id=LIVE_TRIALS + query)
         assert self._writer is not None, "use LiveSource as a context manager"
-        if query not in self._writer.trial_ids:  # a resumed run re-executes the same trial
+        if trial.trial_id not in self._writer.trial_ids:  # a resumed run re-executes the same trial
             self._writer.write(trial)
         if trial.label is None:
             return None

@@ -1,20 +1,25 @@
-"""The graspal shard format (version 2): topics, schemas, and a Trial as MCAP messages.
+"""The graspal shard format (version 3): topics, schemas, and a Trial as MCAP messages.
 
 Topics are fixed names shared by every trial, and every graspal message carries its
 ``trial_id``: a Foxglove layout or Plot panel bound to ``/graspal/control/compress.phi``
 works for every trial and every shard, where per-trial topics would give each shard
-thousands of channels. A trial's log times are the wall clock: its messages lie at
-``Trial.wall_start`` plus their time in the trial, unless the trial before it on the shard's
-timeline runs past that (simulated time runs faster than the wall clock), when it starts on the
-whole second at least 1 s after that one ended; so trials never overlap, and a resumed shard goes
-on after its last trial. Each trial is written contiguously between a ``/graspal/trial/start`` and
-a ``/graspal/trial/end`` message. The depth images (``foxglove.RawImage``) and the robot's frames
-(``foxglove.FrameTransform`` on ``/tf``, see :mod:`graspal.recording.scene3d`) have no room for a
-trial id: they belong to the trial whose start precedes them, and their MCAP ``sequence`` is the
-frame's index in that trial. The objects and goal are drawn as a ``foxglove.SceneUpdate`` on
-``/scene`` (for viewers; the reader takes them from ``/graspal/objects`` and ``/graspal/goal``).
+thousands of channels. Log times are the run's timeline, not a date: trial ``i`` owns the
+minute [i·60 s, (i+1)·60 s) counted from 0 (:func:`slot`), and its messages lie at the start of
+its minute plus their time in the trial (simulated time on pybullet, the robot's clock on a real
+robot). So the trials of one run never share a time, whichever worker's shard holds them, a
+shard's times depend on its trials alone (never later than the moment of writing), and Foxglove,
+which shows times under 20 years as durations, shows seconds since the run's timeline began. When a
+trial began on the wall clock is its start message's ``wall_start``. Each trial is written
+contiguously between a ``/graspal/trial/start`` and a ``/graspal/trial/end`` message. The depth
+images (``foxglove.RawImage``) and the robot's frames (``foxglove.FrameTransform`` on ``/tf``, see
+:mod:`graspal.recording.scene3d`) have no room for a trial id: they belong to the trial whose start
+precedes them, and their MCAP ``sequence`` is the frame's index in that trial. The objects and goal
+are drawn as a ``foxglove.SceneUpdate`` on ``/scene`` (for viewers; the reader takes them from
+``/graspal/objects`` and ``/graspal/goal``).
 
-Version 1 (still read): log times from 0 s, no ``/tf`` nor ``/scene``, objects without a size.
+Version 2 (still read): log times on the wall clock from the trial's start (a trial pushed past
+the one before it in its shard), no ``wall_start`` field. Version 1 (still read): log times from
+0 s, trials end to end, no ``/tf`` nor ``/scene``, objects without a size.
 
 Non-finite floats in JSON are written as the strings ``"NaN"``, ``"Infinity"``,
 ``"-Infinity"`` so every message stays valid JSON; depth keeps NaN bit for bit.
@@ -38,8 +43,9 @@ from graspal.recording.scene3d import frame_transforms, pose_of, scene_update, s
 from graspal.robot_model import CAMERA_FRAME, TORSO_FRAME
 from graspal.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 
-FORMAT_VERSION = 2  # bump on any change a reader of the version before would misread
-READABLE_VERSIONS = (1, 2)  # format versions this reader understands
+FORMAT_VERSION = 3  # bump on any change a reader of the version before would misread
+READABLE_VERSIONS = (1, 2, 3)  # format versions this reader understands
+SLOT_NS = 60 * 10**9  # each trial id's span of the run's timeline, ns (trial i starts at i minutes)
 METADATA_NAME = "graspal"  # MCAP metadata record holding format_version (and the writer's extras)
 CONFIG_ATTACHMENT = "config.yaml"  # MCAP attachment holding the resolved config
 DEPTH_ENCODING = "32FC1"  # float32 metres, NaN where the sensor returned nothing
@@ -80,6 +86,7 @@ _JSON_SCHEMAS: dict[str, dict[str, Any]] = {
         "graspal.TrialStart",
         seed=_INT,
         split=_STR,
+        wall_start={"type": "integer", "description": "when the trial began on the wall clock, ns since the epoch"},
         controllers={"type": "array", "items": _STR},
         joint_names={"type": "array", "items": _STR},
         camera={
@@ -239,16 +246,24 @@ def _state_changes(trial: Trial, base: int) -> list[Record]:
     return out
 
 
-def encode_trial(trial: Trial, earliest: int) -> list[Record]:
-    """The trial as MCAP messages from ``Trial.wall_start`` ns, or from ``earliest`` where that is later:
-    its start first, its end last, time order between."""
+def slot(trial_id: int) -> int:
+    """Where trial ``trial_id`` starts on its run's timeline: ``trial_id`` minutes, in ns."""
+    if trial_id < 0:
+        raise ValueError(f"trial {trial_id}: expected a trial id ≥ 0 (its id places it on the run's timeline)")
+    return trial_id * SLOT_NS
+
+
+def encode_trial(trial: Trial) -> list[Record]:
+    """The trial as MCAP messages from the start of its :func:`slot`: its start first, its end last, time
+    order between."""
     tid = trial.trial_id
-    base = max(int(trial.wall_start), earliest)
+    base = slot(tid)
     cam = trial.camera
     start = {
         "trial_id": tid,
         "seed": int(trial.seed),
         "split": trial.split,
+        "wall_start": int(trial.wall_start),
         "controllers": list(trial.traces),
         "joint_names": list(trial.joint_names),
         "camera": {
@@ -326,15 +341,10 @@ def encode_trial(trial: Trial, earliest: int) -> list[Record]:
     return [_json(TRIAL_START, base, start), *body, _json(TRIAL_END, last, end)]
 
 
-def next_base(end: int) -> int:
-    """Where the next trial starts on the timeline: a whole second, at least 1 s after ``end``."""
-    return (end // 10**9 + 2) * 10**9
-
-
-def upgrade(records: list[Record], version: int, earliest: int) -> list[Record]:
+def upgrade(records: list[Record], version: int) -> list[Record]:
     """A recorded trial's messages in this format version: as they are if written in it, else re-encoded
-    (its log times kept unless ``earliest`` is later)."""
-    return records if version == FORMAT_VERSION else encode_trial(decode_trial(records, version), earliest)
+    (its wall-clock start kept, its messages moved to its :func:`slot`)."""
+    return records if version == FORMAT_VERSION else encode_trial(decode_trial(records, version))
 
 
 def trial_id_of(record: Record) -> int:
@@ -457,7 +467,7 @@ def decode_trial(records: list[Record], version: int) -> Trial:
             for i, f in sorted(frames.items())
         ],
         traces=traces,
-        wall_start=records[0].log_time,
+        wall_start=int(start["wall_start"]) if version >= 3 else records[0].log_time,
         contacts=contacts,
         outcome=ControllerState(end["outcome"]),
         reason=end["reason"],

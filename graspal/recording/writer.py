@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 from importlib.metadata import version
 from pathlib import Path
@@ -15,9 +16,9 @@ from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     FORMAT_VERSION,
     METADATA_NAME,
+    SLOT_NS,
     Record,
     encode_trial,
-    next_base,
     schema_for,
     trial_id_of,
     upgrade,
@@ -25,6 +26,7 @@ from graspal.recording.format import (
 from graspal.recording.reader import ShardReader
 from graspal.trial import Trial
 
+log = logging.getLogger(__name__)
 WRITER = f"graspal {version('graspal')}"  # the installed distribution's version
 
 
@@ -37,8 +39,9 @@ class ShardWriter:
     fsyncs: a killed writer loses at most the trial in progress.
 
     ``resume=True`` continues an existing shard: its finished trials are copied message for
-    message (no re-encoding; a shard of an older format version is re-encoded in this one) into
-    the new file, an unfinished last trial is dropped, and writing goes on after them;
+    message (no re-encoding; a shard of an older format version is re-encoded in this one, its
+    trials moved onto the run's timeline) into the new file, an unfinished last trial is dropped,
+    and writing goes on after them;
     :attr:`trial_ids` says which trials are already there. The result is byte-identical to a
     shard written without interruption. ``resume=False`` refuses to overwrite an existing shard.
     """
@@ -69,14 +72,13 @@ class ShardWriter:
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._ids: list[int] = []
-        self._base = 0  # ns: the earliest the next trial may start on the shard's timeline
         try:
             self._mcap.start(library=WRITER)
             own = {"format_version": str(FORMAT_VERSION), "writer": WRITER}
             self._mcap.add_metadata(METADATA_NAME, {**own, **extras})
             self._mcap.add_attachment(0, 0, CONFIG_ATTACHMENT, "application/yaml", config.encode("utf-8"))
             for records in previous.raw_trials() if previous is not None else ():
-                self._emit(upgrade(records, previous.header.format_version, self._base))
+                self._emit(upgrade(records, previous.header.format_version))
             self._sync()
         except OSError as err:
             self._file.close()
@@ -100,8 +102,10 @@ class ShardWriter:
             raise ValueError(f"{self.path}: shard is closed")
         if trial.trial_id in self._ids:
             raise ValueError(f"{self.path}: trial {trial.trial_id} is already in this shard")
+        records = encode_trial(trial)
+        self._check_span(records)
         try:
-            self._emit(encode_trial(trial, self._base))
+            self._emit(records)
             self._sync()
         except OSError as err:
             raise atomic.disk_error(self.path, err) from None
@@ -132,13 +136,19 @@ class ShardWriter:
             )
         return self._channels[topic]
 
+    def _check_span(self, records: list[Record]) -> None:
+        """Warn where a trial outlasts its slot of the run's timeline (it then shares times with the next)."""
+        span = records[-1].log_time - records[0].log_time
+        if span >= SLOT_NS:
+            tid = trial_id_of(records[0])
+            log.warning("%s: trial %d lasts %.1f s, more than the %d s each trial has on the run's timeline: in "
+                        "Foxglove it overlaps trial %d", self.path, tid, span / 1e9, SLOT_NS // 10**9, tid + 1)
+
     def _emit(self, records: list[Record]) -> None:
         """Add one whole trial's messages and finish the chunk, so no chunk spans two trials."""
         for r in records:
             self._mcap.add_message(self._channel(r.topic), r.log_time, r.data, r.log_time, r.sequence)
-        end = records[-1]
-        self._ids.append(trial_id_of(end))
-        self._base = next_base(end.log_time)
+        self._ids.append(trial_id_of(records[-1]))
         self._mcap.flush()
 
     def _sync(self) -> None:

@@ -1,5 +1,5 @@
-"""`graspal report DIR [DIR …] [--out OUT] [--query-time T …] [--test paired] [--count-update]`: a report over
-recorded runs."""
+"""`graspal report DIR [DIR …] [--out OUT] [--query-time T …] [--test paired] [--count-update] [--ct FILE]`: a
+report over recorded runs."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 from graspal.evaluation.significance import TESTS
-from graspal.report.writer import write_report
 
 
 def main(argv: list[str]) -> int:
@@ -26,6 +25,10 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--count-update", action="store_true",
                         help="Q_t adds the network's update to CT (settings named Q_t+update; not Takahashi et "
                              "al. 2018's Q_t)")
+    parser.add_argument("--ct", type=Path, metavar="FILE",
+                        help="CT on the Q_t axes and in Table II: each motivator's reference implementation's, from "
+                             "FILE (benchmarks/bench_motivators.py --csv), on every query in place of the CT each "
+                             "episode measured (default: the measured)")
     args = parser.parse_args(argv)
     missing = [str(d) for d in args.dirs if not d.is_dir()]
     if missing:
@@ -40,6 +43,8 @@ def main(argv: list[str]) -> int:
     if bad:
         print(f"graspal report: --query-time {bad[0]}: expected finite non-negative seconds", file=sys.stderr)
         return 2
-    path = write_report(args.dirs, out, times, test=args.test, count_update=args.count_update)
+    from graspal.report.writer import write_report  # matplotlib: loaded once the arguments are checked
+
+    path = write_report(args.dirs, out, times, test=args.test, count_update=args.count_update, ct=args.ct)
     print(f"graspal report: {path} (and {path.with_suffix('.html').name}, figures and CSVs beside it)")
     return 0

@@ -6,6 +6,7 @@ import csv
 import io
 import math
 from dataclasses import dataclass, field
+from itertools import groupby
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -31,6 +32,10 @@ class Csv:
         for row in self.rows:
             writer.writerow(["" if v is None or (isinstance(v, float) and math.isnan(v)) else v for v in row])
         return buf.getvalue().encode("utf-8")
+
+    def with_column(self, name: str, value: object) -> Csv:
+        """This table with a last column ``name`` holding ``value`` in every row."""
+        return Csv((*self.header, name), [(*row, value) for row in self.rows])
 
 
 def number(value: float, digits: int = 3) -> str:
@@ -80,6 +85,13 @@ def table2(
     )
     header = ("motivator", "episodes", *(f"ALC({s})" for s in names), "CT (s)", "update (s)", "robot (s)")
     return Table(header, tuple(shown), caption), out
+
+
+def ranking(order: Sequence[str], labels: Mapping[str, str], result: SettingResult) -> str:
+    """One setting's motivators best to worst by mean ALC over episodes, "ME > MEDO = MEIN > R" (= : equal means;
+    equals in ``order``'s order)."""
+    means = sorted(((float(np.mean(result.alc[n])), i, n) for i, n in enumerate(order)), key=lambda m: (-m[0], m[1]))
+    return " > ".join(" = ".join(labels[n] for _, _, n in tied) for _, tied in groupby(means, key=lambda m: m[0]))
 
 
 def table1(

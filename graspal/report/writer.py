@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from functools import reduce
 from pathlib import Path
 
@@ -16,15 +17,17 @@ from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
 from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
 from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
 from graspal.report import figures
+from graspal.report.ct import MeasuredCT, read_ct
 from graspal.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
-from graspal.report.tables import NOVEL_COLUMNS, Csv, novel_objects, table1, table2
+from graspal.report.tables import NOVEL_COLUMNS, Csv, novel_objects, ranking, table1, table2
 from graspal.rundir import RunDir
 from graspal.trial import SPLIT_NAMES
 
 # 000's motivators in its tables' order, with its abbreviations; other motivators follow, by name.
 PAPER_LABELS = {"me": "ME", "medo": "MEDO", "mein": "MEIN", "ee": "EE", "hybrid": "H", "random": "R"}
 TITLE = "graspal report"
+CT_TITLE = f"{TITLE}, CT of the reference implementations"  # with a CT file (graspal.report.ct)
 MARKDOWN, HTML = "report.md", "report.html"
 Episodes = dict[str, list[QueryRun]]  # motivator option -> its complete episodes
 
@@ -41,6 +44,15 @@ def paper_order(names: set[str]) -> list[str]:
     return sorted(names, key=lambda n: (ranks.get(n.split(" ")[0], len(ranks)), n))
 
 
+def _ct_line(ct: MeasuredCT | None, motivators: Iterable[str]) -> str:
+    """The report's first line: which CT the Q_t axes and Table II use."""
+    if ct is not None:
+        return (f"CT: the reference implementations' CT from {ct.path}, measured on {ct.measured_on}, applied to "
+                "every query.")
+    named = any("implementation=" in m for m in motivators)
+    return f"CT: measured in each episode (implementation=fast{', else as its motivator names it' if named else ''})."
+
+
 def _root(dirs: Sequence[Path]) -> Path:
     """The directory runs are named relative to: their common parent (a lone job's parent)."""
     paths = [os.path.abspath(d) for d in dirs]
@@ -49,10 +61,12 @@ def _root(dirs: Sequence[Path]) -> Path:
 
 
 class _Report:
-    """Collects blocks and files (figures, CSVs); names runs relative to ``root``."""
+    """Collects blocks and files (figures, CSVs); names runs relative to ``root``; ``ct``: the CT file the Q_t
+    axes and Table II use (None: each episode's own)."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, ct: MeasuredCT | None) -> None:
         self.root = root
+        self.ct = ct
         self.blocks: list[Block] = []
         self.files: dict[str, bytes] = {}
 
@@ -67,6 +81,16 @@ class _Report:
 
     def csv(self, file: str, table: Csv) -> None:
         self.files[file] = table.to_bytes()
+
+    def timed_csv(self, file: str, table: Csv) -> None:
+        """A CSV of numbers that depend on CT, with a last column ``ct`` saying which: measured or reference."""
+        self.csv(file, table.with_column("ct", "measured" if self.ct is None else "reference"))
+
+    def ct_words(self) -> str:
+        """The CT in use, in a few words."""
+        if self.ct is None:
+            return "CT measured in each episode"
+        return f"the reference implementations' CT from {self.ct.path}"
 
     def image(self, file: str, png: bytes, caption: str) -> None:
         self.files[file] = png
@@ -95,9 +119,12 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
     update = ("; the network's update after each query is added too, so those settings are named "
               "Q_t+update (not Takahashi et al. 2018's Q_t)") if any(s.count_update for s in timed) else (
               "; not the network's update after the query (Table II shows it beside CT) nor the robot's time")
+    measured = "the measured computation time CT of those queries" if rep.ct is None else (
+        f"the computation time CT of those queries as the reference implementations cost (their median per query "
+        f"from {rep.ct.path}, the same on every query of a motivator, in place of the CT each episode measured)")
     items = [
-        "Q_A: x = number of queries. Q_t: x = t·(number of queries) + the measured computation time CT of "
-        "those queries: the motivator's scoring of U_s and choice of x* (Takahashi et al. 2018, Table II)" + update +
+        f"Q_A: x = number of queries. Q_t: x = t·(number of queries) + {measured}: the motivator's scoring of U_s "
+        "and choice of x* (Takahashi et al. 2018, Table II)" + update +
         "; query 0, the network trained on the initial L, is at x = 0.",
         ALC_RULE,
         "Horizon rule: " + HORIZON_RULE,
@@ -118,7 +145,7 @@ def _method_section(rep: _Report, results: list[SettingResult], episodes: Episod
     shown = tuple((s, f"{h:.6g}", u, by) for s, _, h, u, by in horizons.rows)
     rep.add(Heading("Method"), Bullets(tuple(items)),
             Table(("setting", "horizon", "unit", "set by run"), shown, "The shared horizon of each setting."))
-    rep.csv("horizons.csv", horizons)
+    rep.timed_csv("horizons.csv", horizons)
 
 
 def _figures_section(rep: _Report, results: list[SettingResult], asymptote: float | None, measured_on: str) -> None:
@@ -134,7 +161,7 @@ def _figures_section(rep: _Report, results: list[SettingResult], asymptote: floa
         for n, (x, y) in r.curves.items():
             smooth = mean_filter(y, figures.FILTER_STEPS)
             points.rows += [(r.setting.name, n, float(a), float(b), float(c)) for a, b, c in zip(x, y, smooth)]
-    rep.csv("curves.csv", points)
+    rep.timed_csv("curves.csv", points)
 
 
 def _episodes_csv(rep: _Report, results: list[SettingResult], episodes: Episodes) -> Csv:
@@ -179,15 +206,19 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
     labels = {n: label(n) for n in order}
     seconds = {n: {s: np.array([r.curve.mean_s(s) for r in rs]) for s in SECONDS} for n, rs in episodes.items()}
     shown, numbers = table2(order, labels, results, seconds)
-    rep.add(Heading("Table II: ALC and computation time"), shown)
-    rep.csv("table2.csv", numbers)
-    rep.csv("episodes.csv", _episodes_csv(rep, results, episodes))
+    if rep.ct is not None:
+        shown = replace(shown, caption=f"{shown.caption} CT here: {rep.ct_words()}, the same on every query.")
+    rep.add(Heading("Table II: ALC and computation time"), shown, Paragraph(
+        f"Ranking by mean ALC, best to worst, with {rep.ct_words()}: "
+        + "; ".join(f"{r.setting.name}: {ranking(order, labels, r)}" for r in results) + "."))
+    rep.timed_csv("table2.csv", numbers)
+    rep.timed_csv("episodes.csv", _episodes_csv(rep, results, episodes))
     seeds = {n: [r.job.seed for r in rs] for n, rs in episodes.items()}
     tests = {r.setting.name: pairwise(r.alc, test=test, seeds=seeds) for r in results}
     shown, numbers = table1(order, labels, tests)
     rep.add(Heading("Table I: significant differences"), shown,
             Paragraph(f"Test: {test}. " + reachable_p([t for pairs in tests.values() for t in pairs.values()])))
-    rep.csv("table1.csv", numbers)
+    rep.timed_csv("table1.csv", numbers)
     _arms_section(rep, episodes)
 
 
@@ -297,14 +328,16 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
 
 
 def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[float] = (30.0, 1.0), *,
-                 test: str = "unpaired", count_update: bool = False) -> Path:
+                 test: str = "unpaired", count_update: bool = False, ct: Path | None = None) -> Path:
     """Write ``report.md``, ``report.html`` (images embedded), PNGs and CSVs into ``out_dir``.
 
     ``run_dirs`` are Hydra job dirs or directories holding them (a multirun dir: see
     :func:`expand_multirun`). ``test``: Table I's significance test, one of TESTS (000's unpaired
     randomization test, or the paired sign-flip test over shared seeds). ``count_update``: Q_t adds
-    the network's update to CT (settings named Q_t+update). Every number comes from the recorded
-    files; the same runs give the same bytes. Returns the Markdown file's path.
+    the network's update to CT (settings named Q_t+update). ``ct``: a CT file (graspal.report.ct) whose
+    reference CT per motivator replaces every query's measured CT; a motivator it lacks is refused before
+    anything is written. Every number comes from the recorded files; the same runs give the same bytes.
+    Returns the Markdown file's path.
     """
     if not run_dirs:
         raise ValueError("run_dirs: expected at least one run directory")
@@ -314,6 +347,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         chosen = settings(query_times, count_update)
     except ValueError as err:
         raise ValueError(f"query_times={list(query_times)!r}: {err}") from None
+    measured = None if ct is None else read_ct(ct)
     unique: dict[str, Path] = {}  # each job once, at its first place
     strays = []
     for d in map(Path, run_dirs):
@@ -330,15 +364,22 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     dirs = list(unique.values())
     sweep = load_sweep(dirs)
     problems = list(sweep.problems) + strays
-    rep = _Report(_root(dirs + [p.path for p in strays]))
+    rep = _Report(_root(dirs + [p.path for p in strays]), measured)
     names = {r.job.motivator for r in sweep.query}
     order = paper_order(names)
-    episodes = {n: [r for r in sweep.query if r.job.motivator == n] for n in order}
+    if measured is not None:
+        measured.check(order)
+    episodes = {n: [r if measured is None else measured.apply(r) for r in sweep.query if r.job.motivator == n]
+                for n in order}
 
     jobs = [r.job for r in (*sweep.query, *sweep.train)]
     tasks, tags = sorted({j.task_name for j in jobs if j.task_name}), sorted({t for j in jobs for t in j.tags})
     threads = sorted({j.torch_threads for j in jobs if j.torch_threads})
-    rep.add(Heading(TITLE, 1), Paragraph(
+    title = TITLE if measured is None else CT_TITLE
+    rep.add(Heading(title, 1))
+    if episodes:
+        rep.add(Paragraph(_ct_line(measured, order)))
+    rep.add(Paragraph(
         f"Written from the recorded runs alone: {len(dirs)} job dir(s), {len(sweep.query)} complete "
         f"episode(s) of {len(order)} motivator(s), {len(sweep.train)} training run(s), "
         f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
@@ -354,7 +395,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rep.files[MARKDOWN] = to_markdown(rep.blocks).encode("utf-8")
-    rep.files[HTML] = to_html(rep.blocks, TITLE).encode("utf-8")
+    rep.files[HTML] = to_html(rep.blocks, title).encode("utf-8")
     for file, data in rep.files.items():
         atomic.write_bytes(out_dir / file, data)  # a full disk leaves the old file or none, never a cut one
     return out_dir / MARKDOWN

@@ -3,7 +3,8 @@
 Trial ``i`` has its own seed (from the run's seed and ``i``) and split, so the same seed gives the
 same trials whatever the number of workers; worker ``k`` runs the ids ``i ≡ k (mod K)``. A rerun
 on the same directory keeps every finished trial and runs only the missing ones, and counts the
-trials on disk. Workers end with the collect process: on Linux each asks the kernel to kill it when
+trials on disk. Beside the shards goes a Foxglove layout whose φ plot names the controllers of the
+program that ran (``foxglove_layout.json``). Workers end with the collect process: on Linux each asks the kernel to kill it when
 its parent dies (``PR_SET_PDEATHSIG``), and an interrupted parent terminates its pool.
 """
 
@@ -28,7 +29,6 @@ from graspal import artifacts, schema
 from graspal.backends.base import LiveBackend, RecordedBackend
 from graspal.options import option
 from graspal.progress import progress
-from graspal.recording import PLANNED, ShardWriter, scan
 from graspal.errors import ConfigError, require
 from graspal.stage import Stage, StageContext
 from graspal.trial import NOVEL_SPLITS, trial_seed
@@ -82,6 +82,8 @@ class WorkerPlan:
 
 def run_worker(plan: WorkerPlan, done: Any) -> int:
     """Run a worker's missing trials into its shard; put each finished trial's outcome on ``done``."""
+    from graspal.recording import PLANNED, ShardWriter  # MCAP and protobuf: loaded when trials are recorded
+
     cfg: DictConfig = OmegaConf.create(plan.cfg)
     backend: LiveBackend = schema.build(cfg.backend, "backend")
     controller = schema.build(cfg.controller, "controller")
@@ -130,6 +132,8 @@ class Collect(Stage):
         return self._collect(ctx, ctx.settings, backend.max_workers)
 
     def _collect(self, ctx: StageContext, settings: CollectConfig, max_workers: int) -> dict[str, Any]:
+        from graspal.recording import write_layout  # MCAP and protobuf: loaded when trials are recorded
+
         require(settings.workers <= max_workers, "collect.workers", settings.workers,
                        f"at most {max_workers} for backend {ctx.cfg.backend._target_}")
         k = settings.workers or min(os.cpu_count() or 1, max_workers, settings.trials)
@@ -153,6 +157,7 @@ class Collect(Stage):
             raise artifacts.ArtifactError(f"collect: the shards in {ctx.out} hold {trials} of the {settings.trials}"
                                           " trials: were they deleted while it ran? Rerun to collect the rest")
         artifacts.write_sources(ctx.out, [p.shard for p in plans])
+        write_layout(ctx.out, ctx.plugin("controller").names)
         ran = trials - already
         log.info("collect: %d trials, %d new in %.1f s, their outcomes %s", trials, ran, seconds, dict(outcomes))
         rate = round(ran / seconds, 3) if ran else 0.0
@@ -161,6 +166,8 @@ class Collect(Stage):
 
 def on_disk(plans: list[WorkerPlan]) -> int:
     """How many of the planned trials the shards hold finished (what a rerun keeps)."""
+    from graspal.recording import scan
+
     return sum(len(set(scan(p.shard).trial_ids) & set(p.trial_ids)) for p in plans if p.shard.exists())
 
 

@@ -4,6 +4,7 @@ objects' pre-grasp frames, or the validation objects' (``query.test_set=val``) w
 
 from __future__ import annotations
 
+import dataclasses
 from contextlib import ExitStack
 from typing import Any
 
@@ -15,7 +16,9 @@ from graspal.artifacts import CurveRow
 from graspal.errors import require
 from graspal.progress import progress, show
 from graspal.query.config import QueryConfig
+from graspal.samples import Samples
 from graspal.stage import Stage, StageContext
+from graspal.trial import NOVEL_SPLITS
 
 CURVE_LOGGED = ("accuracy", "labelled", "selection_s", "robot_s", "update_s")  # curve.csv columns the loggers get
 
@@ -26,6 +29,23 @@ def is_live(cfg: DictConfig, settings: QueryConfig) -> bool:
     if settings.mode == "live":
         require(live_backend, "query.mode", settings.mode, "a live backend (+backend=pybullet or +backend=ros)")
     return settings.mode == "live" or (settings.mode == "auto" and live_backend)
+
+
+def final_per_trial(network: Any, ctx: StageContext, loaded: dict[str, Samples]) -> dict[str, Any]:
+    """The episode's last network scored per trial on every novel-object split the label stage wrote (Wong et al.
+    2016 §III: each trial decided from the sum over its K pre-grasp frames, K = train.predictions_per_trial, as
+    the train stage decides), with the normalised error against each split's majority class."""
+    from graspal.training.evaluate import Scores
+    from graspal.training.predict import predict_trials
+
+    k = int(ctx.cfg.train.predictions_per_trial)
+    scored: dict[str, Any] = {"predictions_per_trial": k}
+    for split in NOVEL_SPLITS:
+        if split in loaded or artifacts.SAMPLES[split].at(ctx.inputs["label"]).is_file():
+            samples = loaded[split] if split in loaded else artifacts.read_samples(ctx.inputs["label"], split)
+            trials = predict_trials(network, samples, k, ctx.settings.batch_size)
+            scored[split] = dataclasses.asdict(Scores.of(trials.y, trials.predicted))
+    return scored
 
 
 class Query(Stage):
@@ -105,7 +125,10 @@ class Query(Stage):
             "mode": "live" if live else "pool",
             "test_set": settings.test_set,
         }
+        summary["final_network_per_trial"] = final_per_trial(network, ctx, {settings.test_set: test})
         artifacts.write_query_summary(ctx.out, summary)
         atomic.write_bytes(ctx.out / "curve.png", episode_curve(np.array([r.accuracy for r in curve]), summary["motivator"]))
-        return {k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s",
-                                        "mean_update_s")}
+        final = summary["final_network_per_trial"][settings.test_set]
+        return {**{k: summary[k] for k in ("queries", "initial_accuracy", "final_accuracy", "mean_computation_s",
+                                           "mean_update_s")},
+                "final_accuracy_per_trial": final["accuracy"], "final_normalised_error_per_trial": final["normalised_error"]}

@@ -48,6 +48,12 @@ class Train(Stage):
         check_trainer(cfg.get("trainer"))
         build_callbacks(cfg.get("callbacks"))
 
+    def fingerprinted(self, sections: dict[str, Any]) -> dict[str, Any]:
+        """Trainer arguments at Lightning's defaults left out (graspal.trainer_groups.fingerprinted)."""
+        from graspal.trainer_groups import fingerprinted
+
+        return {**sections, "trainer": fingerprinted(sections["trainer"])} if sections.get("trainer") else sections
+
     def run(self, ctx: StageContext) -> dict[str, Any]:
         # torch and Lightning: loaded when the stage runs, not for --help
         from graspal.trainer_groups import build_callbacks, trainer_factory

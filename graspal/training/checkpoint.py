@@ -5,7 +5,7 @@ A Lightning checkpoint written by :func:`graspal.training.fit.fit` holds, beside
 ``signature()``, the train config, the seed and the per-epoch history. Loading into a network whose
 signature differs (another architecture, input size or input scaling) fails naming each difference.
 A checkpoint names its network's class, but only a registered network plugin (graspal.plugins) is built
-from one: no other name is imported. Checkpoints and other torch files are written whole (:func:`save_plain`).
+from one: no other name is imported; its recorded config's numbers are checked as options are (graspal.numbers). Checkpoints and other torch files are written whole (:func:`save_plain`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ import torch
 from torch import nn
 
 from graspal import atomic
-from graspal.errors import InputError
+from graspal.errors import ConfigError, InputError
+from graspal.numbers import check_numbers
 from graspal.options import OPTION_GROUP, PluginOption
 
 FORMAT = 1  # version of the "graspal" record inside checkpoints
@@ -161,6 +162,10 @@ def network_from_checkpoint(path: Path) -> nn.Module:
         target = record.get("target") if isinstance(record, dict) else None
         raise CheckpointError(f"{path}: network {target!r} recorded no config; build it and use load_weights")
     cls = network_class(path, record.get("target"))
+    try:
+        check_numbers(cls.Config, record["config"])
+    except ConfigError as err:
+        raise CheckpointError(f"{path}: its network config {err}; expected a checkpoint graspal's training wrote") from None
     try:
         network = cls(recorded_config(cls.Config, record["config"]))
         network.load_state_dict(_weights(checkpoint))

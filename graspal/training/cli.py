@@ -1,10 +1,13 @@
-"""`graspal evaluate TRAINED NOVEL`: a trained network on another run's novel-object trials (001 Table I),
-decided from each trial's K pre-grasp frames; ``--split`` picks the set (the sealed test objects by default).
+"""`graspal evaluate TRAINED NOVEL`: a trained network on another run's novel-object trials (Wong et al. 2016,
+Table I), each trial decided from its K pre-grasp frames; --split picks the set (the sealed test objects by
+default).
 
 A run's own novel-object test is small (the main job's: 75 trials, of which 15–30 converge), so its
-normalised error moves by about 0.06 with each trial it gets wrong. This scores the network a run
-trained on the novel-object trials of another collection, as large as one likes, with the same K-frame
-decision (001 §III), and states a 95% interval for the accuracy per trial (Wilson's score interval).
+normalised error (the share of trials it gets wrong over the share that always answering the commoner label
+gets wrong: 0 is perfect, 1 no better than that guess) moves by about 0.06 with each trial it gets wrong.
+This scores the network a run trained on the novel-object trials of another collection, as large as one
+likes, with the same K-frame decision (Wong et al. 2016 §III), and states a 95% interval for the accuracy
+per trial (Wilson's score interval).
 """
 
 from __future__ import annotations
@@ -15,7 +18,6 @@ from pathlib import Path
 
 from graspal import artifacts
 from graspal.errors import InputError
-from graspal.training.evaluate import Scores, write_novel_objects
 from graspal.trial import NOVEL_SPLITS, SPLIT_NAMES
 
 CHECKPOINT = "best.ckpt"  # the train stage's best epoch, as its own novel-object test uses
@@ -39,20 +41,26 @@ def label_dir_of(novel: Path, split: str) -> Path:
                      f"stage that collected split {split!r}, or its label/")
 
 
-def main(argv: list[str]) -> int:
+def parser() -> argparse.ArgumentParser:
+    """The command's arguments, each with its default."""
     parser = argparse.ArgumentParser(prog="graspal evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("trained", type=Path, help="a run with a finished train stage (or its best.ckpt)")
     parser.add_argument("novel", type=Path, help="a run with a finished label stage: its novel-object trials")
-    parser.add_argument("-k", type=int, default=5,
-                        help="pre-grasp frames whose summed predictions decide a trial (Wong et al. 2016: 5)")
-    parser.add_argument("--split", choices=NOVEL_SPLITS, default="test",
-                        help="the novel objects to score: test (sealed), val (validation) or near (near twins)")
-    parser.add_argument("--out", type=Path, help="where to write (default TRAINED/evaluate)")
-    args = parser.parse_args(argv)
+    parser.add_argument("-k", type=int, default=5, help="pre-grasp frames whose summed predictions decide a trial"
+                        " (default: %(default)s, as Wong et al. 2016)")
+    parser.add_argument("--split", choices=NOVEL_SPLITS, default="test", help="the novel objects to score: test"
+                        " (sealed), val (validation) or near (near twins) (default: %(default)s)")
+    parser.add_argument("--out", type=Path, help="where to write (default: TRAINED/evaluate)")
+    return parser
+
+
+def main(argv: list[str]) -> int:
+    args = parser().parse_args(argv)
     if args.k < 1:
         raise InputError(f"-k={args.k}: expected a positive number of frames")
     from graspal.training.checkpoint import network_from_checkpoint  # torch: loaded once the arguments hold
+    from graspal.training.evaluate import Scores, write_novel_objects
     from graspal.training.inputs import probe_check
     from graspal.training.predict import predict_trials, probabilities
 

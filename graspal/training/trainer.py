@@ -25,7 +25,7 @@ from lightning.fabric.plugins.environments import LightningEnvironment
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 
 from graspal import atomic
-from graspal.training.checkpoint import save_plain
+from graspal.training.checkpoint import load_checkpoint, save_plain
 
 TrainerFactory = Callable[..., L.Trainer]  # the user's Trainer options, waiting for graspal's own (OWNED)
 
@@ -56,7 +56,8 @@ _NO_TIPS = _NoTips()
 class AtomicCheckpointIO(TorchCheckpointIO):
     """Lightning's checkpoints through graspal's atomic writer: a temporary file beside the checkpoint, then a
     rename (Lightning's own writes through fsspec's temporary file in ``$TMPDIR`` and copies it across file
-    systems, so a full disk leaves a cut checkpoint)."""
+    systems, so a full disk leaves a cut checkpoint); read back with ``weights_only=True``, so a resumed
+    checkpoint runs no code."""
 
     def save_checkpoint(self, checkpoint: dict[str, Any], path: Any, storage_options: Any | None = None) -> None:
         if storage_options is not None:
@@ -66,6 +67,11 @@ class AtomicCheckpointIO(TorchCheckpointIO):
         except OSError as err:
             raise atomic.disk_error(Path(path), err) from None
         save_plain(Path(path), checkpoint)
+
+    def load_checkpoint(self, path: Any, map_location: Any = None, weights_only: bool | None = None) -> dict[str, Any]:
+        """The checkpoint through graspal's checked reader, tensors and plain data only (``weights_only=True``
+        whatever Lightning asks), onto the CPU; Lightning moves it to the device."""
+        return load_checkpoint(Path(path))
 
 
 def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[L.Callback],

@@ -5,7 +5,7 @@
 # |U_s| = 200, N = 30, N_ε = 30, |U_e| = 64, B = 128, r_i = 0.03, M_G = 1, until |L| = 1000.
 #   1. the dataset:  graspal +backend=pybullet +experiment=takahashi2018 stages=[collect,label,train]
 #   2. the episodes: graspal -m +experiment=takahashi2018 from_run=<the run of step 1>
-#   3. the report:   graspal report outputs/multirun/<date>/<time>
+#   3. the report:   graspal report outputs/graspal/multirun/<date>/<time>
 stages: [query]
 backend:
   pregrasp_frames: 10     # 000 §IV-C: 10 samples per novel-object trial

@@ -4,7 +4,7 @@
 # novel-object table (Table I, K = 5 summed predictions per trial on its pre-grasp frames).
 #   1. the dataset:  graspal +backend=pybullet +experiment=wong2016 stages=[collect,label]
 #   2. the networks: graspal -m +experiment=wong2016 from_run=<the run of step 1>
-#   3. the report:   graspal report outputs/multirun/<date>/<time>
+#   3. the report:   graspal report outputs/graspal/multirun/<date>/<time>
 # How many trials it takes: step 2 with train.trials=150,300,600,1200 on a larger collection
 # (docs/results/wong2016/commands.sh).
 # Training recipe: 001's RMSProp (α = 1e-5, 250 epochs on a quarter of the frames) learns no better here

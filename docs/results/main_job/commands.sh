@@ -9,6 +9,7 @@ graspal +backend=pybullet motivator=hybrid hydra.run.dir=$D/make-run
 graspal report $D/make-run --out $OUT/make-run
 cp $D/make-run/train/summary.json $OUT/make-run/train_summary.json
 cp $D/make-run/train/*_objects.md $D/make-run/query/curve.csv $OUT/make-run/
+cp $D/make-run/query/summary.json $OUT/make-run/query_summary.json  # the episode's last network per trial
 # A large validation collection: 399 trials on the validation objects (seed 10's scenes), for choosing.
 OMP_NUM_THREADS=1 graspal +backend=pybullet stages=[collect,label] seed=10 collect.trials=404 collect.novel_fraction=0.99 \
     'collect.novel_splits=[val]' collect.workers=2 hydra.run.dir=$D/val400

@@ -15,10 +15,9 @@ from __future__ import annotations
 
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
 from graspal.backends.base import Observation, Scene
+from graspal.backends.pybullet.bullet import BulletClient, connect, p
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.backends.pybullet.config import PybulletConfig
 from graspal.backends.pybullet.catalog import CATALOG
@@ -62,7 +61,7 @@ class PybulletBackend:
     def start(self, worker: int) -> None:
         """Open this process's BulletClient (p.DIRECT)."""
         self.stop()
-        self.client = BulletClient(connection_mode=p.DIRECT)
+        self.client = connect()
         self.camera = DepthCamera(self.config.camera, self.client)
         self.worker = worker
 

@@ -13,10 +13,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
 from graspal import robot_model
+from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.config import CameraConfig
 from graspal.trial import Camera
 

@@ -15,9 +15,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
+from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.backends.pybullet.config import RobotConfig
 from graspal.control.basis import descend

@@ -12,9 +12,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
+from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.catalog import CATALOG
 from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.config import SceneConfig

@@ -1,7 +1,7 @@
 """RosDriver: the simulated robot of ``+backend=pybullet`` behind the bridge's topics (graspal-ros-driver).
 
 One node owns one PybulletBackend (p.DIRECT); :mod:`graspal_ros.driver` describes what it publishes,
-its two clocks and its options (:class:`graspal_ros.driver.DriverConfig`).
+its two clocks and its options (:class:`graspal_ros.driver_config.DriverConfig`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from graspal.errors import InputError
 from graspal.robot_model import ARM_JOINTS, HANDS, HEAD_JOINT, URDF
 from graspal_ros import codec, ros
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH
-from graspal_ros.driver import DriverConfig
+from graspal_ros.driver_config import DriverConfig
 from graspal_ros.scene import REWIND, SCENE, Fault, Reply, Request
 
 

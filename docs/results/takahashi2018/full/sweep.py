@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""000's whole sweep in parts: run the episodes not yet committed here, copy each in as it finishes, rebuild
-the report from what is here.
+"""Takahashi et al. 2018's whole sweep in parts: run the episodes not yet committed here, copy each in as it
+finishes, rebuild the reports from what is here (with the reference implementations' CT beside, where
+``ct_reference.csv`` is here).
 
     python docs/results/takahashi2018/full/sweep.py [--cores 1] [--max N] [--report-only]
 
@@ -42,8 +43,9 @@ RUNS = Path("outputs/takahashi2018/full")
 EPISODES = HERE / "episodes"
 DATASET = HERE / "dataset.json"
 TRAIN = HERE / "data" / "train"
+CT_REFERENCE = HERE / "ct_reference.csv"  # benchmarks/bench_motivators.py --csv: the reference implementations' CT
 SEEDS = range(10)
-# 000's six motivators (EE and Hybrid with the look-ahead on the head: DESIGN §9, this CPU), then ALBL at t = 1 s
+# Takahashi et al.'s six motivators (EE and Hybrid with the look-ahead on the head: DESIGN §9, this CPU), then ALBL at t = 1 s
 # and t = 30 s; seed-major, so that every seed's episodes can be paired as soon as they are in.
 MOTIVATORS = {
     "me": [], "medo": [], "mein": [], "ee": ["motivator.lookahead=head"], "hybrid": ["motivator.lookahead=head"],
@@ -51,7 +53,7 @@ MOTIVATORS = {
 }
 ALBL = {"albl_t1": ["motivator=albl", "motivator.query_time=1"],
         "albl_t30": ["motivator=albl", "motivator.query_time=30"]}
-CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of 000's Tables I and II
+CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of Takahashi et al.'s Tables I and II
 
 
 def episodes() -> list[tuple[str, int, list[str]]]:
@@ -134,18 +136,23 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
 
 
 def report() -> None:
-    """The reports over every committed episode (000's unpaired test, and the paired one), each opening with
-    the count of 000's 60 episodes that are in."""
+    """The reports over every committed episode (Takahashi et al. 2018's unpaired test, and the paired one), and,
+    where ``ct_reference.csv`` is here, over the six motivators' episodes with the reference implementations' CT;
+    each opening with the count of the 60 episodes of the paper's Tables I and II that are in."""
     done = [(n, s) for n, s, _ in episodes() if committed(n, s)]
     if not done:
         return
     core = sum(n in MOTIVATORS for n, _ in done)
-    count = (f"{core} of {CORE} episodes (and {len(done) - core} of {len(episodes()) - CORE} ALBL episodes) of 000's"
-             " whole sweep are in.\n\n")
-    for test in ("unpaired", "paired"):
-        out = HERE / "report" / test
-        subprocess.run(["graspal", "report", str(EPISODES.relative_to(ROOT)), "--out", str(out.relative_to(ROOT)),
-                        "--test", test], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    count = (f"{core} of {CORE} episodes (and {len(done) - core} of {len(episodes()) - CORE} ALBL episodes) of"
+             " Takahashi et al. 2018's whole sweep are in.\n\n")
+    motivators = [str((EPISODES / n).relative_to(ROOT)) for n in MOTIVATORS if (EPISODES / n).is_dir()]
+    reports = {test: [str(EPISODES.relative_to(ROOT)), "--test", test] for test in ("unpaired", "paired")}
+    if CT_REFERENCE.is_file():  # ALBL has no reference implementation of its own: its arms' CTs would be summed
+        reports["reference_ct"] = [*motivators, "--ct", str(CT_REFERENCE.relative_to(ROOT))]
+    for name, arguments in reports.items():
+        out = HERE / "report" / name
+        subprocess.run(["graspal", "report", *arguments, "--out", str(out.relative_to(ROOT))], cwd=ROOT, check=True,
+                       stdout=subprocess.DEVNULL)
         path = out / "report.md"
         path.write_text(count + path.read_text())
 

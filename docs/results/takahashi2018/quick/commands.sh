@@ -1,20 +1,21 @@
 #!/usr/bin/env bash
 # Takahashi et al. 2018's protocol in miniature (+experiment=takahashi2018_quick): the commands that made this
-# folder. Run from the repository root with the project installed (`make setup`); about 40 minutes on 2 cores.
-#   1. the dataset (120 trials, 1,640 training-object and 290 novel-object samples) and its asymptote;
+# folder. Run from the repository root with the project installed (`make setup`); about 40 minutes on one
+# core (PAR="hydra/launcher=joblib hydra.launcher.n_jobs=2": two 1-thread jobs at a time, one per core).
+#   1. the dataset (120 trials: 1,220 training-object samples, 200 pre-grasp frames per novel set) and its asymptote;
 #   2. six motivators x six episodes (seeds 0-5: each seed's episodes share their initial L and draws);
-#   3. ALBL (motivator=albl) at t = 1 s and t = 30 s, six episodes each;
-#   4. the report over both sweeps, with 000's unpaired test and with the paired sign-flip test.
+#   3. ALBL (motivator=albl) at t = 1 s and t = 30 s, six episodes each, its floor p_min as chosen on the
+#      validation objects (albl_floor/: 0.05, its default);
+#   4. the report over both sweeps, with Takahashi et al.'s unpaired test and with the paired sign-flip test.
 set -euo pipefail
 D=${D:-outputs/t18q}
 OUT=docs/results/takahashi2018/quick
+PAR=${PAR:-}
 graspal +backend=pybullet +experiment=takahashi2018_quick stages=[collect,label,train] hydra.run.dir=$D/data
-# Two 1-thread jobs at a time, one per core (DESIGN §12).
-export OMP_NUM_THREADS=1
-PAR="hydra/launcher=joblib hydra.launcher.n_jobs=2"
+export OMP_NUM_THREADS=1  # one torch thread a job (DESIGN §12)
 graspal -m +experiment=takahashi2018_quick from_run=$PWD/$D/data hydra.sweep.dir=$D/sweep $PAR
 graspal -m +experiment=takahashi2018_quick from_run=$PWD/$D/data hydra.sweep.dir=$D/albl $PAR \
-    motivator=albl motivator.query_time=1,30
+    motivator=albl motivator.query_time=1,30 motivator.p_min=0.05
 graspal report $D/sweep $D/albl --out $OUT/unpaired
 graspal report $D/sweep $D/albl --out $OUT/paired --test paired
 # Every episode's per-query curve, named by its motivator (with its options) and seed, so that the ALCs
