@@ -30,6 +30,7 @@ from graspal import schema
 from graspal.errors import ConfigError
 from graspal.options import option
 from graspal.plugins import PLUGIN_GROUPS
+from graspal.plugins import stages as registered_stages
 from graspal.stage import Stage
 
 RENAMED = {  # an option's earlier name -> its name now
@@ -81,7 +82,7 @@ def store(stages: Mapping[str, Stage]) -> None:
 def check_sections(cfg: DictConfig, stages: Mapping[str, Stage]) -> dict[str, Any]:
     """Every stage's section checked against its Config, and its cross-section checks, whether or not the stage
     is chosen; keys of no section and options renamed refused. Return each stage's settings (None: no Config)."""
-    known = {f.name for f in dataclasses.fields(root_config(stages))}
+    known = {f.name for given in (registered_stages(), stages) for f in dataclasses.fields(root_config(given))}
     for old, new in RENAMED.items():
         section, _, key = old.partition(".")
         if isinstance(cfg.get(section), DictConfig) and key in cfg[section]:

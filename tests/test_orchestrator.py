@@ -18,6 +18,7 @@ from graspal.errors import ConfigError
 from graspal.stage import Stage, StageContext
 from graspal.stages.collect import CollectConfig
 from graspal.stages.label import LabelConfig
+from graspal.query.config import QueryConfig
 
 
 class Produce(Stage):
@@ -49,8 +50,10 @@ class Consume(Stage):
         return {"n": len(lines)}
 
 
-class NeedsRobot(Produce):
-    name, after, needs_backend = "query", ("label",), True
+class NeedsRobot(Stage):
+    """A test 'query' that needs a robot: planning refuses it without one, so it never runs."""
+
+    name, after, sections, needs_backend, Config = "query", ("label",), ("query",), True, QueryConfig
 
 
 BARE = ["~controller", "~network", "~motivator"]  # the test stages use no plugins
