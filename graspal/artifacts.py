@@ -136,7 +136,7 @@ def _json_object(artifact: Artifact, stage_dir: Path) -> dict[str, Any]:
     return data
 
 
-def _rows(artifact: Artifact, stage_dir: Path, columns: Sequence[str]) -> list[dict[str, str]]:
+def csv_rows(artifact: Artifact, stage_dir: Path, columns: Sequence[str]) -> list[dict[str, str]]:
     """The rows of a CSV file its writer ended with a line end, each with as many fields as the header."""
     path = artifact.existing(stage_dir)
     try:
@@ -160,7 +160,7 @@ def _rows(artifact: Artifact, stage_dir: Path, columns: Sequence[str]) -> list[d
     return rows
 
 
-def _number(where: str, column: str, value: object) -> float:
+def csv_number(where: str, column: str, value: object) -> float:
     """``value`` (CSV text, or a number) as a finite float; ``where`` names the file and the row."""
     try:
         number = float(value) if isinstance(value, (str, int, float)) and not isinstance(value, bool) else None
@@ -173,8 +173,8 @@ def _number(where: str, column: str, value: object) -> float:
     return number
 
 
-def _count(where: str, column: str, value: object) -> int:
-    number = _number(where, column, value)
+def csv_count(where: str, column: str, value: object) -> int:
+    number = csv_number(where, column, value)
     if number != int(number) or number < 0:
         raise ArtifactError(f"{where}, column {column}={value!r}: expected a count >= 0")
     return int(number)
@@ -414,9 +414,9 @@ def write_metrics(train_dir: Path, history: Sequence[Mapping[str, object]]) -> N
 
 def read_metrics(train_dir: Path) -> tuple[np.ndarray, np.ndarray]:
     """(epoch, val_accuracy): the validation objects' accuracy per epoch (per sample)."""
-    path, rows = METRICS.at(train_dir), _rows(METRICS, train_dir, METRICS_COLUMNS)
-    epoch = np.array([_count(f"{path}: row {i}", "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
-    acc = np.array([_number(f"{path}: row {i}", "val_accuracy", r["val_accuracy"])
+    path, rows = METRICS.at(train_dir), csv_rows(METRICS, train_dir, METRICS_COLUMNS)
+    epoch = np.array([csv_count(f"{path}: row {i}", "epoch", r["epoch"]) for i, r in enumerate(rows, start=1)])
+    acc = np.array([csv_number(f"{path}: row {i}", "val_accuracy", r["val_accuracy"])
                     for i, r in enumerate(rows, start=1)])
     if np.any(np.diff(epoch) <= 0):
         raise ArtifactError(f"{path}: epoch must increase row by row")
@@ -455,8 +455,8 @@ def read_novel_objects(train_dir: Path, split: str = "test") -> tuple[ObjectRow,
     """001 Table I's rows per target object of ``split`` (default: the sealed test objects), without Total."""
     table = OBJECT_TABLES[split]
     path, out = table.at(train_dir), []
-    for i, r in enumerate(_rows(table, train_dir, NOVEL_COLUMNS), start=1):
-        counts = [_count(f"{path}: row {i}", c, r[c]) for c in NOVEL_COLUMNS[1:5]]
+    for i, r in enumerate(csv_rows(table, train_dir, NOVEL_COLUMNS), start=1):
+        counts = [csv_count(f"{path}: row {i}", c, r[c]) for c in NOVEL_COLUMNS[1:5]]
         if counts[0] > counts[1] or counts[2] > counts[3]:
             raise ArtifactError(f"{path}: row {i}: more correct predictions than attempts")
         if r["target"] != TOTAL:
@@ -500,15 +500,15 @@ def write_curve(query_dir: Path, rows: Sequence[CurveRow]) -> None:
 def curve_row(where: str, query: int, r: Mapping[str, Any], notes: Mapping[str, str]) -> CurveRow:
     """Row ``query`` of a learning curve from CSV text or numbers (``r`` holds CURVE_COLUMNS), checked: numbered in
     order, |L| a count, accuracy in [0, 1], times seconds >= 0, a label γ ∈ {0, 1}; ``where`` names file and row."""
-    if _count(where, "query", r.get("query")) != query:
+    if csv_count(where, "query", r.get("query")) != query:
         raise ArtifactError(f"{where}, query={r.get('query')!r}: expected {query} (queries 0, 1, 2, ...)")
-    labelled, accuracy = _count(where, "labelled", r.get("labelled")), _number(where, "accuracy", r.get("accuracy"))
+    labelled, accuracy = csv_count(where, "labelled", r.get("labelled")), csv_number(where, "accuracy", r.get("accuracy"))
     if not 0.0 <= accuracy <= 1.0:
         raise ArtifactError(f"{where}, accuracy={r.get('accuracy')!r}: expected an accuracy in [0, 1]")
-    seconds = [_number(where, c, r.get(c)) for c in CURVE_SECONDS]
+    seconds = [csv_number(where, c, r.get(c)) for c in CURVE_SECONDS]
     if min(seconds) < 0.0:
         raise ArtifactError(f"{where}: a negative time; expected seconds >= 0")
-    index, label = (None if r.get(c) in ("", None) else _count(where, c, r.get(c)) for c in ("index", "label"))
+    index, label = (None if r.get(c) in ("", None) else csv_count(where, c, r.get(c)) for c in ("index", "label"))
     if label not in (None, 0, 1) or (index is None) != (label is None):
         raise ArtifactError(f"{where}, index={r.get('index')!r}, label={r.get('label')!r}: expected a pool row and"
                             " its label γ ∈ {0, 1}, or neither")
@@ -520,7 +520,7 @@ def read_curve(query_dir: Path) -> list[CurveRow]:
     path = CURVE.at(query_dir)
     return [curve_row(f"{path}: row {i}", i - 1, r,
                       {k: v for k, v in r.items() if k not in CURVE_COLUMNS and v not in ("", None)})
-            for i, r in enumerate(_rows(CURVE, query_dir, CURVE_COLUMNS), start=1)]
+            for i, r in enumerate(csv_rows(CURVE, query_dir, CURVE_COLUMNS), start=1)]
 
 
 @dataclass(frozen=True)

@@ -110,10 +110,6 @@ def unknown_key(key: str, known: typing.Iterable[str], where: str = "the run") -
     return f"{key}: unknown key{hint}; {where} takes {', '.join(known)}"
 
 
-def _expected(hint: Any) -> str:
-    return str(hint).replace("typing.", "") if typing.get_args(hint) else getattr(hint, "__name__", str(hint))
-
-
 def _omegaconf_line(err: OmegaConfBaseException) -> str:
     """One line of an OmegaConf error met composing the config: the key, and what it takes."""
     key, owner = str(getattr(err, "full_key", "") or getattr(err, "key", "") or "?"), getattr(err, "object_type", None)
@@ -129,7 +125,7 @@ def _omegaconf_line(err: OmegaConfBaseException) -> str:
     if isinstance(err, ValidationError) and dataclasses.is_dataclass(owner):
         hint = typing.get_type_hints(owner).get(str(err.key))
         if hint is not None:
-            return f"{key}={err.value!r}: expected {_expected(hint)}"
+            return f"{key}={err.value!r}: expected {schema.type_name(hint)}"
     return f"{key}: {str(err).splitlines()[0]}" if key != "?" else str(err).splitlines()[0]
 
 

@@ -33,6 +33,13 @@ def chosen(cfg: Any, group: str) -> bool:
     return node is not None and OmegaConf.select(node, "_target_", default=None) is not None
 
 
+def type_name(hint: Any) -> str:
+    """A field's type as a message names it: ``int``, ``list[float]``, ``str | None``."""
+    import typing
+
+    return str(hint).replace("typing.", "") if typing.get_args(hint) else getattr(hint, "__name__", str(hint))
+
+
 def _describe(err: OmegaConfBaseException, prefix: str, schema: type, data: dict[str, Any]) -> str:
     """``key=value: expected <type>`` for a value of a schema's own field, else the key and OmegaConf's line."""
     import typing
@@ -40,8 +47,7 @@ def _describe(err: OmegaConfBaseException, prefix: str, schema: type, data: dict
     field = getattr(err, "key", None)
     hint = typing.get_type_hints(schema).get(field) if isinstance(field, str) and field in data else None
     if hint is not None:
-        shown = str(hint) if typing.get_args(hint) else getattr(hint, "__name__", str(hint))
-        return f"{prefix}.{field}={data[field]!r}: expected {shown.replace('typing.', '')}"
+        return f"{prefix}.{field}={data[field]!r}: expected {type_name(hint)}"
     key = getattr(err, "full_key", None) or getattr(err, "key", None) or "?"
     key = f"{prefix}.{key}" if prefix and not str(key).startswith(prefix) else str(key)
     msg = str(err).splitlines()[0]

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from graspal import artifacts
-from graspal.artifacts import Artifact, ArtifactError, _count, _number, _rows
+from graspal.artifacts import Artifact, ArtifactError, csv_count, csv_number, csv_rows
 from graspal.errors import InputError
 from graspal.report.runs import QueryRun
 
@@ -52,7 +52,7 @@ class MeasuredCT:
 
 def _conditions(where: str, row: Mapping[str, str]) -> str:
     """Where and at what sizes one row was measured, in words."""
-    sizes = {c: _count(where, c, row[c]) for c in ("threads", "subset", "evaluation", "batch", "passes", "samples",
+    sizes = {c: csv_count(where, c, row[c]) for c in ("threads", "subset", "evaluation", "batch", "passes", "samples",
                                                    "height", "width")}
     return (f"{row['cpu'] or 'an unnamed CPU'}, {sizes['threads']} torch thread(s), |U_s| = {sizes['subset']}, "
             f"|U_e| = {sizes['evaluation']}, B = {sizes['batch']}, N = {sizes['passes']}, "
@@ -63,7 +63,7 @@ def read_ct(path: Path) -> MeasuredCT:
     """The file's reference CT per motivator; a damaged file, a repeated motivator or a negative time is refused
     in one line naming the file and the row."""
     path = Path(path)
-    rows = _rows(Artifact("report", path.name, WHAT), path.parent, COLUMNS)
+    rows = csv_rows(Artifact("report", path.name, WHAT), path.parent, COLUMNS)
     seconds: dict[str, float] = {}
     conditions: list[str] = []
     for i, row in enumerate(rows, start=1):
@@ -72,7 +72,7 @@ def read_ct(path: Path) -> MeasuredCT:
         if not name or name in seconds:
             raise ArtifactError(f"{where}, column motivator={row['motivator']!r}: expected a motivator option not "
                                 "named in an earlier row")
-        seconds[name] = _number(where, "reference_s", row["reference_s"])
+        seconds[name] = csv_number(where, "reference_s", row["reference_s"])
         if seconds[name] < 0:
             raise ArtifactError(f"{where}, column reference_s={row['reference_s']!r}: expected seconds >= 0")
         text = _conditions(where, row)
