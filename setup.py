@@ -1,4 +1,4 @@
-"""Package discovery: graspal (its ``graspal/conf`` links to the top-level ``conf/``)."""
+"""Package discovery: graspal (its ``graspal/app/conf`` links to the top-level ``conf/``)."""
 
 from setuptools import find_packages, setup
 

@@ -13,7 +13,7 @@ lookahead=full, 2·|U_s| forwards of U_e through the network without grad, which
 000's full look-ahead can go under.
 
 ``--csv FILE`` also writes each row's median wall seconds, reference and fast, with the sizes, the CPU and
-the thread count (graspal.report.ct): ``graspal report --ct FILE`` puts the reference's on the Q_t axes
+the thread count (graspal.app.report.ct): ``graspal report --ct FILE`` puts the reference's on the Q_t axes
 and in Table II, as the literal implementations of 000's equations cost.
 
     python benchmarks/bench_motivators.py [--threads 2] [--repeats 5] [--slow-repeats 3] [--motivators me …]
@@ -39,8 +39,8 @@ from bench_query import cpu  # noqa: E402  (the CPU line of the query benchmark)
 from graspal.motivators import fast, fast_lookahead, reference  # noqa: E402
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
-from graspal.pool import Candidates  # noqa: E402
-from graspal.report.ct import write_ct  # noqa: E402
+from graspal.core.pool import Candidates  # noqa: E402
+from graspal.app.report.ct import write_ct  # noqa: E402
 
 Scorer = Callable[[ConvNet, QueryContext], torch.Tensor]
 
@@ -143,7 +143,7 @@ def arguments() -> argparse.Namespace:
 
 
 def csv_rows(args: argparse.Namespace, rows: list[tuple]) -> list[dict[str, object]]:
-    """The --csv file's rows (graspal.report.ct.COLUMNS): median wall seconds and what they were measured at."""
+    """The --csv file's rows (graspal.app.report.ct.COLUMNS): median wall seconds and what they were measured at."""
     machine = {"subset": args.subset, "evaluation": args.evaluation, "batch": args.batch, "passes": args.passes,
                "samples": args.samples, "height": args.height, "width": args.width, "dropout": args.dropout,
                "threads": torch.get_num_threads(), "cpu": cpu().removeprefix("CPU "), "torch": torch.__version__}

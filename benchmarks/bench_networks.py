@@ -24,7 +24,7 @@ import torch
 
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.pool import Pool
+from graspal.core.pool import Pool
 from graspal.query.update import TorchUpdate
 
 BATCH = 128  # B of 000 §IV-D, for inference and for training steps

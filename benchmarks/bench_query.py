@@ -38,7 +38,7 @@ from bench_networks import matmul_gflops  # noqa: E402  (the same matmul rate as
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
-from graspal.pool import Pool  # noqa: E402
+from graspal.core.pool import Pool  # noqa: E402
 from graspal.query.lockstep import Lockstep  # noqa: E402
 from graspal.query.loop import choose  # noqa: E402
 from graspal.query.config import QueryConfig  # noqa: E402

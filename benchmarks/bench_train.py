@@ -25,7 +25,7 @@ import torch
 from bench_networks import NETWORKS, batch, train_rate
 
 from graspal.networks.conv import ConvNet
-from graspal.samples import Samples
+from graspal.core.samples import Samples
 from graspal.training.config import OptimizerConfig, TrainConfig
 from graspal.training.fit import fit
 

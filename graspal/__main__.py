@@ -1,9 +1,9 @@
 """The `graspal` command's entry point: `graspal --version`, the subcommands (`graspal report …`,
-`graspal evaluate …`, `graspal learnability …`), else the Hydra app (graspal.cli).
+`graspal evaluate …`, `graspal learnability …`), else the Hydra app (graspal.app.cli).
 
 Signals are graspal's before the command's modules load: until the command's own work begins (the
 subcommand's module and the Hydra app's libraries are loaded) and once it has ended, SIGINT and SIGTERM
-end the process at once with their documented exits (graspal.signals). A subcommand's `--help` loads
+end the process at once with their documented exits (graspal.core.signals). A subcommand's `--help` loads
 neither Hydra nor torch.
 """
 
@@ -14,7 +14,7 @@ import sys
 from importlib.metadata import version
 from pathlib import Path
 
-from graspal.signals import Interrupted, exit_at_once, raise_interrupted
+from graspal.core.signals import Interrupted, exit_at_once, raise_interrupted
 
 VERSION_FLAGS = (["--version"], ["-V"])
 
@@ -26,9 +26,9 @@ def _bare_word(arg: str) -> bool:
 
 def subcommand(name: str, argv: list[str]) -> int:
     """Run ``graspal <name> argv``; refused input is one line and exit 2, a signal its exit code."""
-    from graspal.atomic import disk_error
-    from graspal.errors import InputError
-    from graspal.help import SUBCOMMANDS
+    from graspal.core.atomic import disk_error
+    from graspal.core.errors import InputError
+    from graspal.app.help import SUBCOMMANDS
 
     run = importlib.import_module(SUBCOMMANDS[name].module).main
     raise_interrupted()
@@ -44,7 +44,7 @@ def subcommand(name: str, argv: list[str]) -> int:
 
 def command(argv: list[str]) -> int:
     """The command line's exit status (the Hydra app exits by itself)."""
-    from graspal.help import SUBCOMMANDS, not_a_subcommand
+    from graspal.app.help import SUBCOMMANDS, not_a_subcommand
 
     if argv in VERSION_FLAGS:  # graspal's, not Hydra's (Hydra's --version names Hydra)
         print(f"graspal {version('graspal')} (Hydra {version('hydra-core')})")
@@ -54,7 +54,7 @@ def command(argv: list[str]) -> int:
     if argv and _bare_word(argv[0]):
         print(f"graspal: {not_a_subcommand(argv[0])}", file=sys.stderr)
         return 2
-    from graspal.cli import main as app
+    from graspal.app.cli import main as app
 
     app(argv)
     return 0

@@ -12,8 +12,8 @@ import pytest
 from hydra import compose, initialize_config_module
 from omegaconf import DictConfig, open_dict
 
-from graspal.cli import STAGES  # importing it stores the config schema
-from graspal.orchestrator import run_pipeline
+from graspal.app.cli import STAGES  # importing it stores the config schema
+from graspal.app.orchestrator import run_pipeline
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -25,7 +25,7 @@ SMALL_TRAIN = ["trainer.max_epochs=2", "train.batch_size=32"]
 
 def compose_run(overrides: list[str] | None = None) -> DictConfig:
     """The config the `graspal` command would compose from ``overrides`` (without its hydra section)."""
-    with initialize_config_module("graspal.conf.app", version_base="1.3"):
+    with initialize_config_module("graspal.app.conf.app", version_base="1.3"):
         cfg = compose("config", overrides=overrides or [])
     with open_dict(cfg):
         cfg.pop("hydra", None)

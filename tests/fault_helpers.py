@@ -15,7 +15,7 @@ from typing import Callable
 import numpy as np
 import pytest
 
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 
 NOISE = re.compile(r"^(pybullet build time|argv\[0\]=|\[\d{4}-\d\d-\d\d [^]]*\]\[|[^:|]+: +\d+%\|)|srun")  # banners, logs, bars
 

@@ -21,17 +21,17 @@ from test_motivators import TinyNetwork
 from test_query import SMALL, TEST, TRAIN, synthetic
 from torch import nn
 
-from graspal import schema
-from graspal.artifacts import CURVE_COLUMNS as COLUMNS
-from graspal.artifacts import CurveRow, read_curve
-from graspal.errors import ConfigError
+from graspal.app import schema
+from graspal.core.artifacts import CURVE_COLUMNS as COLUMNS
+from graspal.core.artifacts import CurveRow, read_curve
+from graspal.core.errors import ConfigError
 from graspal.motivators.albl import ActiveLearningByLearning, Rewards, iw_accuracy
 from graspal.motivators.bandit import Exp4
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.config import ALBLConfig, ImplementedConfig
 from graspal.motivators.entropy import MaxEntropy
 from graspal.motivators.random import Random
-from graspal.pool import Pool
+from graspal.core.pool import Pool
 from graspal.query.loop import run_episode
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}

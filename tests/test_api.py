@@ -16,7 +16,7 @@ from torch import nn
 from torch.utils.data import Dataset, TensorDataset
 
 from graspal import choose, rank, score
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 
@@ -294,7 +294,7 @@ def test_from_a_fresh_interpreter_numpy_goes_in_and_comes_out() -> None:
               type(graspal.score(probabilities, "margin")).__name__, graspal.rank(probabilities, "margin")[0])
         try:
             graspal.score(model, pool[:, :4])
-        except graspal.errors.InputError as err:
+        except graspal.core.errors.InputError as err:
             print(str(err).split(";")[0])
     """)
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,

@@ -9,7 +9,7 @@ import torch
 from torch import nn
 
 from graspal import ActiveLoop, albl, choose, rank, score
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 
 RNG = np.random.default_rng(7)
 P3 = RNG.dirichlet(np.full(4, 0.7), size=(40, 6)).transpose(0, 2, 1)  # (n, K, T): 40 candidates, 4 classes, 6 passes

@@ -1,9 +1,9 @@
 """The floors of graspal: every module has one, imports run only down or across, Hydra stays on top.
 
 Read from the source with ``ast`` (nothing is imported), so the walk sees every import, those inside
-functions and under ``TYPE_CHECKING`` included. A new module must be given a floor in :data:`FLOORS`:
-an entry ``graspal.x.*`` places the package ``graspal.x`` and every module in it, a plain entry places
-that one module (and wins over a package entry).
+functions and under ``TYPE_CHECKING`` included. A module's floor is its folder's: ``graspal/<folder>/…`` is on
+the floor :data:`FLOORS` gives ``<folder>``. Loose beside the folders lie only the package face and
+``__main__``, both on the top floor.
 """
 
 from __future__ import annotations
@@ -16,34 +16,25 @@ from conftest import REPO
 
 PACKAGE = REPO / "graspal"
 
-# Lowest first. A module may import modules of its own floor and of the floors below it, never above.
+# Lowest first, each floor's folders. A module may import modules of its own floor and of the floors below it,
+# never above.
 FLOORS: dict[str, tuple[str, ...]] = {
-    # The vocabulary of both papers as plain data: trials, controller states and labels γ, samples,
-    # the pool and its candidates, the errors of bad input, how an option is declared, progress bars, the
-    # run's artifacts (each file's path, writer and checked reader), files replaced whole (unique temporary
-    # names, full-disk errors), the command's signals, the numbers an option may hold.
-    "ground": ("graspal.errors", "graspal.options", "graspal.trial", "graspal.samples", "graspal.pool",
-               "graspal.progress", "graspal.artifacts", "graspal.atomic", "graspal.signals", "graspal.dataset_identity",
-               "graspal.numbers"),
-    # The robot and its records: Control Basis controllers, the robot model, backends (pybullet, recorded
-    # trials), grasp networks, MCAP recording, labelling trials into samples.
-    "robot": ("graspal.control.*", "graspal.robot_model", "graspal.backends.*", "graspal.networks.*",
-              "graspal.recording.*", "graspal.labelling"),
+    # The vocabulary of both papers as plain data (graspal/core/__init__.py says what).
+    "ground": ("core",),
+    # The robot and its records: the robot model, Control Basis controllers, backends (pybullet, recorded
+    # trials), grasp networks, MCAP recording and labelling trials into samples.
+    "robot": ("robot", "control", "backends", "networks", "recording"),
     # Learning from samples: training and its gradient step, learning-curve statistics.
-    "learning": ("graspal.training.*", "graspal.evaluation.*"),
-    # Which sample to query next (000 §III-B).
-    "motivators": ("graspal.motivators.*",),
-    # Loops over the above: the query episode (000 §IV-D), the label diagnostics.
-    "loops": ("graspal.query.*", "graspal.diagnostics.*"),
+    "learning": ("training", "evaluation"),
+    # Which sample to query next (Takahashi et al. 2018 §III-B).
+    "motivators": ("motivators",),
+    # Loops over the above: the query episode (Takahashi et al. 2018 §IV-D), the label diagnostics.
+    "loops": ("query", "diagnostics"),
     # The run: config schemas and Hydra, the run directory, stages and their orchestration, the report,
-    # the command lines, the Python API and the package face that exports it. Only this floor may import
-    # hydra or omegaconf.
-    "run": ("graspal.schema", "graspal.config", "graspal.plugins", "graspal.builtin_options", "graspal.help",
-            "graspal.rundir", "graspal.orchestrator", "graspal.stage", "graspal.loggers", "graspal.trainer_groups",
-            "graspal.stages.*", "graspal.report.*", "graspal.cli", "graspal.__main__",
-            "graspal.diagnostics.cli", "graspal.training.cli", "graspal.api", "graspal", "graspal.targets",
-            "graspal.job_dirs", "graspal.sweep_lock"),
+    # the command lines and the Python API. Only this floor may import hydra or omegaconf.
+    "run": ("app",),
 }
+FACE = ("graspal", "graspal.__main__")  # the package face and the command's entry point, on the top floor
 ORDER = list(FLOORS)
 CONFIG_FLOOR = "run"
 CONFIG_LIBRARIES = ("hydra", "omegaconf")
@@ -86,23 +77,24 @@ def imports(module: str, modules: dict[str, Path] = MODULES) -> set[str]:
 
 
 def floor(module: str) -> str | None:
-    """The floor ``module`` is placed on: its own entry, else its innermost package's ``.*`` entry."""
-    for floor_name, entries in FLOORS.items():
-        if module in entries:
-            return floor_name
-    packages = [(entry[:-2], name) for name, entries in FLOORS.items() for entry in entries if entry.endswith(".*")]
-    inside = [(len(package), name) for package, name in packages if module == package or module.startswith(package + ".")]
-    return max(inside)[1] if inside else None
+    """The floor ``module`` is on: its folder's (the face and ``__main__``: the top floor's)."""
+    if module in FACE:
+        return ORDER[-1]
+    folder = module.split(".")[1]
+    return next((name for name, folders in FLOORS.items() if folder in folders), None)
 
 
 GRAPH = {module: sorted(name for name in imports(module) if name in MODULES) for module in MODULES}
 
 
-def test_every_module_has_a_floor() -> None:
+def test_every_module_has_a_floor_by_its_folder() -> None:
     unplaced = [module for module in MODULES if floor(module) is None]
-    assert not unplaced, f"give these modules a floor in tests/test_architecture.py FLOORS: {unplaced}"
-    entries = [entry.removesuffix(".*") for entries in FLOORS.values() for entry in entries]
-    assert not [e for e in entries if e not in MODULES], "FLOORS names modules that do not exist"
+    assert not unplaced, f"give these modules' folders a floor in tests/test_architecture.py FLOORS: {unplaced}"
+    loose = [module for module in MODULES if module.count(".") == 1 and MODULES[module].parent == PACKAGE
+             and module not in FACE]
+    assert not loose, f"modules loose in graspal/ beside the floors' folders: {loose}"
+    folders = {path.name for path in PACKAGE.iterdir() if path.is_dir() and (path / "__init__.py").exists()}
+    assert folders == {folder for folders in FLOORS.values() for folder in folders}, "FLOORS and graspal/'s folders differ"
 
 
 def test_imports_run_down_or_across_never_up() -> None:
@@ -168,7 +160,7 @@ def test_graspal_imports_no_plugin() -> None:
 
 @pytest.mark.parametrize("source, expected", [
     ("from graspal.motivators import fast\n", {"graspal.motivators.fast"}),
-    ("from graspal import schema\nimport omegaconf.errors\n", {"graspal.schema", "omegaconf"}),
+    ("from graspal.app import schema\nimport omegaconf.errors\n", {"graspal.app.schema", "omegaconf"}),
     ("def f():\n    from hydra.utils import get_class\n", {"hydra"}),
 ])
 def test_the_walk_sees_each_kind_of_import(tmp_path: Path, source: str, expected: set[str], monkeypatch) -> None:

@@ -26,12 +26,13 @@ def test_every_path_architecture_md_names_exists() -> None:
     assert not missing, f"ARCHITECTURE.md names paths that do not exist: {missing}"
 
 
-def test_architecture_md_places_every_floor_s_modules() -> None:
-    """Each module or package a floor holds is named in the code map (as a file or folder)."""
+def test_architecture_md_places_every_floor_s_folder_and_module() -> None:
+    """Each floor's folder, and each module in the ground and run floors' folders, is named in the code map."""
     text = DOC.read_text()
-    entries = [e for entries in FLOORS.values() for e in entries if e != "graspal" and not e.endswith(".cli")]
-    shown = [e.removesuffix(".*").replace(".", "/") + ("/" if e.endswith(".*") else ".py") for e in entries]
-    missing = [path for path in shown if f"`{path}`" not in text]
+    folders = [f"graspal/{folder}/" for folders in FLOORS.values() for folder in folders]
+    modules = [f"graspal/{folder}/{path.name}" for folder in ("core", "app") for path in sorted((REPO / "graspal" / folder).glob("*.py"))
+               if path.name != "__init__.py"]
+    missing = [path for path in folders + modules if f"`{path}`" not in text]
     assert not missing, f"ARCHITECTURE.md's code map misses {missing}"
 
 

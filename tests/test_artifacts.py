@@ -1,4 +1,4 @@
-"""graspal.artifacts: the one place a run's hand-over files are named, written and read back with checks."""
+"""graspal.core.artifacts: the one place a run's hand-over files are named, written and read back with checks."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from conftest import REPO
 
-from graspal import artifacts
-from graspal.artifacts import ArtifactError, CurveRow, ObjectRow
-from graspal.samples import Samples
+from graspal.core import artifacts
+from graspal.core.artifacts import ArtifactError, CurveRow, ObjectRow
+from graspal.core.samples import Samples
 
 NAMES = {a.name for a in artifacts.ALL}
-OWN = {("graspal/report/writer.py", "novel_objects.csv")}  # the report's own table of that name, in report/
+OWN = {("graspal/app/report/writer.py", "novel_objects.csv")}  # the report's own table of that name, in report/
 
 
 def string_constants(path: Path) -> list[tuple[int, str]]:
@@ -28,7 +28,7 @@ def string_constants(path: Path) -> list[tuple[int, str]]:
 
 
 def test_no_module_but_artifacts_names_a_hand_over_file() -> None:
-    """The stages, the report and the libraries reach every hand-over file through graspal.artifacts."""
+    """The stages, the report and the libraries reach every hand-over file through graspal.core.artifacts."""
     offenders = [f"{path.relative_to(REPO)}:{line}: {text!r}"
                  for path in sorted((REPO / "graspal").rglob("*.py")) if path.name != "artifacts.py"
                  for line, text in string_constants(path) if any(name in text for name in NAMES)
@@ -37,11 +37,11 @@ def test_no_module_but_artifacts_names_a_hand_over_file() -> None:
 
 
 def test_no_stage_imports_another_stage() -> None:
-    for path in sorted((REPO / "graspal" / "stages").glob("*.py")):
+    for path in sorted((REPO / "graspal" / "app" / "stages").glob("*.py")):
         imported = {alias.name if isinstance(node, ast.Import) else node.module
                     for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, (ast.Import, ast.ImportFrom))
                     for alias in getattr(node, "names", [])}
-        assert not {m for m in imported if m and m.startswith("graspal.stages")}, path.name
+        assert not {m for m in imported if m and m.startswith("graspal.app.stages")}, path.name
 
 
 def test_written_files_read_back(tmp_path: Path) -> None:

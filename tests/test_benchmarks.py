@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from conftest import REPO
-from graspal.report.ct import read_ct
+from graspal.app.report.ct import read_ct
 
 
 def test_the_motivator_benchmark_prints_its_table() -> None:

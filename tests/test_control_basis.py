@@ -12,8 +12,8 @@ from graspal.control.compress import Compress
 from graspal.control.goals import GoalSampler, mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.control.reach import Reach
-from graspal.errors import ConfigError
-from graspal.trial import Camera, ControllerState
+from graspal.core.errors import ConfigError
+from graspal.core.trial import Camera, ControllerState
 
 L1 = L2 = 0.36  # link lengths of the model arm, m
 SHOULDER = {"left": np.array([0.0, 0.36, 0.55]), "right": np.array([0.0, -0.36, 0.55])}

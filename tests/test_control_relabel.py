@@ -14,7 +14,7 @@ from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.control.relabel import relabel, relabel_trace
 from graspal.recording import ShardWriter, read_trials
-from graspal.trial import ControllerState, Trace
+from graspal.core.trial import ControllerState, Trace
 
 C, Q, T, U = (ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.TRANSIENT,
               ControllerState.UNDEFINED)

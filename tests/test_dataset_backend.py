@@ -9,9 +9,9 @@ from test_recording import CONFIG, assert_same_trial, foreign_shard, synthetic_t
 
 from graspal.backends.base import RecordedBackend
 from graspal.backends.dataset import DatasetBackend
-from graspal.errors import ConfigError
+from graspal.core.errors import ConfigError
 from graspal.recording import ShardError, ShardWriter
-from graspal.schema import build
+from graspal.app.schema import build
 
 TARGET = "graspal.backends.dataset.DatasetBackend"
 

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from graspal import artifacts
-from graspal.dataset_identity import difference, identity
-from graspal.samples import Samples
+from graspal.core import artifacts
+from graspal.core.dataset_identity import difference, identity
+from graspal.core.samples import Samples
 
 
 def label_dir(root: Path, name: str, depth_scale: float = 1.0, labels: tuple[int, int] = (0, 1)) -> Path:

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from conftest import SMALL_TRAIN, STAGES, compose_run, run_graspal
 
-from graspal import artifacts
-from graspal.orchestrator import run_pipeline
+from graspal.core import artifacts
+from graspal.app.orchestrator import run_pipeline
 from graspal.training.checkpoint import network_from_checkpoint
 from graspal.evaluation.significance import wilson
 from graspal.training.predict import predict_trials

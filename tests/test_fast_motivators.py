@@ -16,8 +16,8 @@ import torch
 from test_motivators import TinyNetwork
 from torch import nn
 
-from graspal import schema
-from graspal.errors import ConfigError
+from graspal.app import schema
+from graspal.core.errors import ConfigError
 from graspal.motivators import fast, fast_lookahead, first_step, reference
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.common import predict
@@ -26,7 +26,7 @@ from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.pool import Candidates
+from graspal.core.pool import Candidates
 from graspal.training.step import optimizer, train_step
 
 # Scores are entropies in nats computed in float32; the fast scorers sum in other orders (one GEMM over

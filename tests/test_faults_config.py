@@ -9,8 +9,8 @@ import pytest
 from conftest import compose_run, run_graspal
 from fault_helpers import one_line, refused, started_run
 
-from graspal.cli import STAGES
-from graspal.orchestrator import run_pipeline
+from graspal.app.cli import STAGES
+from graspal.app.orchestrator import run_pipeline
 
 LONG = "a" * 5000
 BAD_OPTIONS = [  # (overrides, what the line must name)
@@ -163,7 +163,7 @@ def test_a_refused_rerun_leaves_its_run_directory_as_it_was(tmp_path: Path) -> N
 
 
 def test_trainer_options_override_without_a_plus_and_reach_the_trainer(tmp_path: Path) -> None:
-    from graspal.trainer_groups import check_trainer, trainer_factory
+    from graspal.app.trainer_groups import check_trainer, trainer_factory
     from graspal.training.trainer import build_trainer
 
     args = ["trainer=cpu", "trainer.gradient_clip_val=1.0", "trainer.deterministic=true",

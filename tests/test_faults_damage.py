@@ -18,11 +18,11 @@ from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import GRASPAL, copy_run, one_line, refused
 from test_faults_processes import in_namespace
 
-from graspal import artifacts
-from graspal.cli import STAGES
-from graspal.orchestrator import run_pipeline
+from graspal.core import artifacts
+from graspal.app.cli import STAGES
+from graspal.app.orchestrator import run_pipeline
 from graspal.query.state import STATE, load_batch, load_state, read_state, save_batch
-from graspal.report.runs import load_sweep
+from graspal.app.report.runs import load_sweep
 from graspal.training.checkpoint import FORMAT, load_checkpoint, network_from_checkpoint
 
 LABEL = ["+backend=pybullet", "stages=[label]", "label.train_frames=6"]
@@ -182,7 +182,7 @@ def test_an_old_list_of_absolute_paths_is_still_read_with_a_warning(tmp_path: Pa
                                                                      caplog: pytest.LogCaptureFixture) -> None:
     shard = collected / "collect" / "shard-0.mcap"
     (tmp_path / "sources.json").write_text(json.dumps([str(shard)]))
-    with caplog.at_level(logging.WARNING, logger="graspal.artifacts"):
+    with caplog.at_level(logging.WARNING, logger="graspal.core.artifacts"):
         assert artifacts.read_sources(tmp_path) == [shard]
     assert any("collect again" in r.getMessage() for r in caplog.records)
 
@@ -257,7 +257,7 @@ def test_after_space_is_freed_the_rerun_resumes_to_the_uninterrupted_result_with
 PNG_SCRIPT = """
 import sys
 from pathlib import Path
-from graspal.atomic import DiskError
+from graspal.core.atomic import DiskError
 from graspal.training.plot import plot_val_accuracy
 try:
     plot_val_accuracy({"conv3": [{"epoch": 1, "val_accuracy": 0.5}, {"epoch": 2, "val_accuracy": 0.75}]},

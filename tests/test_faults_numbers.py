@@ -17,18 +17,20 @@ from omegaconf import OmegaConf
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import label_copy, one_line, refused, replace_array
 
-from graspal import artifacts, schema
-from graspal.api import motivator_named
-from graspal.cli import STAGES
+from graspal.app import schema
+
+from graspal.core import artifacts
+from graspal.app.api import motivator_named
+from graspal.app.cli import STAGES
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.orchestrator import run_pipeline
-from graspal.plugins import plugin_options
-from graspal.pool import Pool
+from graspal.app.orchestrator import run_pipeline
+from graspal.app.plugins import plugin_options
+from graspal.core.pool import Pool
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.query.loop import choose
 from graspal.query.update import TorchUpdate
-from graspal.report.cli import main as report_main
+from graspal.app.commands.report import main as report_main
 
 HUGE = str(10**22)
 

@@ -16,10 +16,10 @@ import pytest
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import ENV, GRASPAL, finish, one_line, refused, said, start, started_run, wait_for
 
-from graspal.cli import STAGES
-from graspal.orchestrator import run_pipeline
-from graspal.report.runs import expand_multirun
-from graspal.rundir import MANIFEST, RunDir
+from graspal.app.cli import STAGES
+from graspal.app.orchestrator import run_pipeline
+from graspal.app.report.runs import expand_multirun
+from graspal.app.rundir import MANIFEST, RunDir
 
 COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=2", "collect.workers=1"]
 WRITE_TEXT = "pathlib.Path.write_text"

@@ -72,7 +72,7 @@ WHERE = {  # where a signal lands once the command works -> the code that puts i
 @pytest.mark.parametrize("where", list(WHERE))
 def test_a_signal_where_its_exception_could_be_lost_still_ends_the_command(tmp_path: Path, where: str) -> None:
     (tmp_path / "landing.py").write_text(SIGNAL_ITSELF)
-    script = f"from graspal.signals import raise_interrupted\nraise_interrupted()\n{WHERE[where]}print('went on')\n"
+    script = f"from graspal.core.signals import raise_interrupted\nraise_interrupted()\n{WHERE[where]}print('went on')\n"
     out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=60,
                          env={**os.environ, "PYTHONPATH": str(tmp_path)})
     assert out.returncode == 128 + signal.SIGINT and "went on" not in out.stdout, out.stderr[-3000:]

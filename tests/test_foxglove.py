@@ -28,8 +28,8 @@ from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.recording import FOXGLOVE_LAYOUT, LAYOUT_NAME, SLOT_NS, ShardWriter, layout, read_trials
 from graspal.recording.scene3d import pose_of, rotation
-from graspal.robot_model import HAND_LINK, URDF
-from graspal.trial import Trial
+from graspal.robot.model import HAND_LINK, URDF
+from graspal.core.trial import Trial
 
 
 

@@ -14,7 +14,7 @@ import pytest
 from conftest import run_graspal
 from fault_helpers import one_line
 
-from graspal.help import SUBCOMMANDS
+from graspal.app.help import SUBCOMMANDS
 
 HEAVY = ("torch", "lightning", "pybullet", "matplotlib")
 # The command run with an import finder ahead of every other that refuses the heavy libraries, and says so.
@@ -32,7 +32,7 @@ main()
 """
 HELPS = ["", *SUBCOMMANDS]
 # CPU seconds each help may take. graspal's own composes the whole config (Hydra: about 0.2 s) after loading
-# every stage and plugin option (graspal.schema.store_options: about 0.2 s); it took 3.5 s when Hydra listed
+# every stage and plugin option (graspal.app.schema.store_options: about 0.2 s); it took 3.5 s when Hydra listed
 # the config groups itself.
 LIMIT = {"": 1.5}
 

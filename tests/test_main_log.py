@@ -62,10 +62,10 @@ def test_the_kinds_are_told_apart() -> None:
     assert kind("query (hybrid): 100%|██████████| 3/3 [00:09<00:00,  3.22s/query, acc=1, s_per_query=1.71]") == "bar"
     assert kind("collect:   0%|          | 0/24 [00:00<?, ?trial/s]pybullet build time: Jan 29 2025") == "foreign"
     assert kind("argv[0]=") == "foreign"
-    line = "[2026-12-23 21:20:50,368][graspal.orchestrator][INFO] - stage collect: starting (inputs: none)"
+    line = "[2026-12-23 21:20:50,368][graspal.app.orchestrator][INFO] - stage collect: starting (inputs: none)"
     assert kind(line) == "record" and kind("   ") == "blank"
     assert twice([line, line.replace("50,368", "51,002"), "collect:  50%|█| 1/2 [00:01<00:01, 1.0s/trial]"] * 2) == {
-        "[graspal.orchestrator][INFO] - stage collect: starting (inputs: none)": 4}
+        "[graspal.app.orchestrator][INFO] - stage collect: starting (inputs: none)": 4}
 
 
 @pytest.fixture(scope="module")
@@ -128,10 +128,10 @@ BAR_SCRIPT = """
 import logging, sys, warnings
 logging.basicConfig(stream=sys.stdout, level=logging.INFO,
                     format="[%(asctime)s][%(name)s][%(levelname)s] - %(message)s")
-from graspal.progress import progress
+from graspal.core.progress import progress
 with progress(total=2, desc="collect", unit="trial") as bar:
     bar.refresh()
-    logging.getLogger("graspal.stages.collect").info("a trial finished")
+    logging.getLogger("graspal.app.stages.collect").info("a trial finished")
     warnings.warn("TypedStorage is deprecated.\\nIt will be removed.", UserWarning)
     bar.update(2)
 warnings.warn("after the bar", UserWarning)
@@ -141,7 +141,7 @@ warnings.warn("after the bar", UserWarning)
 def test_log_lines_and_warnings_go_above_an_open_bar_one_line_each() -> None:
     parts = segments(console_of(BAR_SCRIPT))
     records = [RECORD.fullmatch(s)["key"] for s in parts if kind(s) == "record"]
-    assert records[:2] == ["[graspal.stages.collect][INFO] - a trial finished",
+    assert records[:2] == ["[graspal.app.stages.collect][INFO] - a trial finished",
                            "[py.warnings][WARNING] - UserWarning: TypedStorage is deprecated. (<string>:9)"]
     during = parts[:next(i for i, s in enumerate(parts) if "after the bar" in s)]
     assert {kind(s) for s in during} <= {"blank", "bar", "record"}  # nothing foreign while the bar was open

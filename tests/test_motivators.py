@@ -15,14 +15,14 @@ import pytest
 import torch
 from torch import nn
 
-from graspal import schema
-from graspal.errors import ConfigError
+from graspal.app import schema
+from graspal.core.errors import ConfigError
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.common import entropy
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
-from graspal.pool import Candidates
+from graspal.core.pool import Candidates
 
 INPUTS = 9  # u = [mean z, g (7), s]
 

@@ -12,9 +12,9 @@ from graspal.backends.pybullet.objects import DISTRACTORS, NEAR
 from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
-from graspal.errors import ConfigError
-from graspal.stages.collect import trial_split
-from graspal.trial import NOVEL_SPLITS, SPLITS
+from graspal.core.errors import ConfigError
+from graspal.app.stages.collect import trial_split
+from graspal.core.trial import NOVEL_SPLITS, SPLITS
 
 
 def meshes(specs) -> set[str]:

@@ -11,13 +11,13 @@ from typing import Any
 import pytest
 import torch
 
-from graspal.errors import InputError
-from graspal.orchestrator import BackendMissing, run_pipeline
-from graspal.plugins import pipeline_order
-from graspal.errors import ConfigError
-from graspal.stage import Stage, StageContext
-from graspal.stages.collect import CollectConfig
-from graspal.stages.label import LabelConfig
+from graspal.core.errors import InputError
+from graspal.app.orchestrator import BackendMissing, run_pipeline
+from graspal.app.plugins import pipeline_order
+from graspal.core.errors import ConfigError
+from graspal.app.stage import Stage, StageContext
+from graspal.app.stages.collect import CollectConfig
+from graspal.app.stages.label import LabelConfig
 from graspal.query.config import QueryConfig
 
 
@@ -220,10 +220,10 @@ def test_a_stage_resumed_on_another_thread_count_says_so_in_one_line(make_config
     with pytest.raises(RuntimeError, match="interrupted"):
         run_pipeline(cfg, tmp_path, stages)
     torch.set_num_threads(resumed_on)
-    with caplog.at_level(logging.WARNING, logger="graspal.orchestrator"):
+    with caplog.at_level(logging.WARNING, logger="graspal.app.orchestrator"):
         assert run_pipeline(cfg, tmp_path, stages)["label"]["n"] == 2  # it proceeds
     warned = [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING
-              and r.name == "graspal.orchestrator"]
+              and r.name == "graspal.app.orchestrator"]
     assert warned == ([] if resumed_on == 1 else [
         "stage collect: resumed on 2 torch threads, its earlier attempt ran on 1: results may differ from an"
         " uninterrupted run's (reduction order)"])

@@ -14,11 +14,13 @@ import pytest
 import torch
 from conftest import SMALL_QUERY, SMALL_TRAIN, STAGES, compose_run, run_graspal
 
-from graspal import artifacts, schema
-from graspal.orchestrator import run_pipeline
-from graspal.errors import InputError
+from graspal.app import schema
+
+from graspal.core import artifacts
+from graspal.app.orchestrator import run_pipeline
+from graspal.core.errors import InputError
 from graspal.query.sources import LIVE_TRIALS
-from graspal.trainer_groups import GRASPAL_CHOSEN
+from graspal.app.trainer_groups import GRASPAL_CHOSEN
 from graspal.recording import read_trials, scan
 from graspal.training.predict import predict_trials
 

@@ -14,10 +14,10 @@ from hydra import compose, initialize_config_module
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
 
-from graspal import cli, schema
-from graspal.builtin_options import OPTIONS
-from graspal.config import root_config
-from graspal.options import PluginOption, help_of, option
+from graspal.app import cli, schema
+from graspal.app.builtin_options import OPTIONS
+from graspal.app.config import root_config
+from graspal.core.options import PluginOption, help_of, option
 
 IDS = [f"{o.group}={o.name}" for o in OPTIONS]
 
@@ -68,7 +68,7 @@ def test_a_mandatory_option_is_stored_as_missing() -> None:
 def test_every_built_in_option_has_a_one_line_description() -> None:
     schemas = [root_config(cli.STAGES), *(o.config for o in OPTIONS)]
     missing = sorted({f"{s.__qualname__}.{key}" for s in schemas for key, f in fields(s) if not help_of(f)})
-    assert not missing, f"declare these with graspal.options.option(default, help): {missing}"
+    assert not missing, f"declare these with graspal.core.options.option(default, help): {missing}"
     assert all(o.help and "\n" not in o.help for o in OPTIONS)
 
 
@@ -83,7 +83,7 @@ def test_option_refuses_an_empty_or_multi_line_description() -> None:
 
 
 def composed_help(*overrides: str) -> str:
-    with initialize_config_module("graspal.conf.app", version_base="1.3"):
+    with initialize_config_module("graspal.app.conf.app", version_base="1.3"):
         cfg = compose("config", overrides=list(overrides), return_hydra_config=True)
     return cli.options_help(_root_=cfg)
 

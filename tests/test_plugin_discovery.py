@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from conftest import compose_run
 
-from graspal.builtin_options import OPTIONS
-from graspal.plugins import plugin_options
+from graspal.app.builtin_options import OPTIONS
+from graspal.app.plugins import plugin_options
 
 
 def test_graspal_registers_its_own_options_through_the_entry_point() -> None:

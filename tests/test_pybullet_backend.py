@@ -16,8 +16,8 @@ from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
-from graspal.errors import ConfigError
-from graspal.trial import ControllerState, Trial
+from graspal.core.errors import ConfigError
+from graspal.core.trial import ControllerState, Trial
 
 C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.UNDEFINED
 TARGET_X = 0.34  # the single-object scenes put their target here, at y = 0
@@ -219,7 +219,7 @@ def test_each_non_graspable_novel_object_fails_for_its_stated_cause(spec, y, gra
             t = trial(b, grasp, seed, "test", z=WONG2016_Z)
             assert t.label == 0, (spec.name, t.reason)
             height, width = spec.upright_extents()[2], min(spec.size[:2])
-            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (graspal/assets/ubot.urdf)
+            paddle_low = WONG2016_Z - 0.06  # the paddles are 0.12 m tall (graspal/robot/assets/ubot.urdf)
             if spec.cause in ("too low", "too small"):
                 assert height < paddle_low
             if spec.cause in ("too narrow", "too small"):

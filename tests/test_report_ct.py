@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from conftest import SMALL_QUERY, run_graspal
-from graspal.report import write_report
-from graspal.report.ct import write_ct
+from graspal.app.report import write_report
+from graspal.app.report.ct import write_ct
 from test_report import _query_job  # the synthetic recorded episodes of the report's own tests
 
 # One episode each of ME and Random, 14 queries, with updates that can move the curves on 25 test samples.

@@ -17,7 +17,7 @@ import pytest
 from conftest import run_graspal
 from slurm_cluster import Cluster, slurm_missing
 
-from graspal.report import expand_multirun
+from graspal.app.report import expand_multirun
 
 MISSING = slurm_missing()
 # Two jobs whose curves move (the network learns a little): equal reports then say something.

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from conftest import SMALL_QUERY, run_graspal
 
-from graspal.report import expand_multirun
+from graspal.app.report import expand_multirun
 
 QUERY_ONLY = ["stages=[query]", *[o for o in SMALL_QUERY if not o.startswith("query.budget")]]
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from conftest import REPO, SMALL_QUERY, run_graspal
 
-from graspal import artifacts
+from graspal.core import artifacts
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_installed_plugins_options_appear_in_help(installed: dict[str, str], tmp
 
 
 def test_a_stage_registered_by_entry_point_is_ordered_and_planned(installed: dict[str, str], tmp_path: Path) -> None:
-    code = ("from graspal.cli import STAGES; from graspal.config import root_config; import dataclasses;"
+    code = ("from graspal.app.cli import STAGES; from graspal.app.config import root_config; import dataclasses;"
             "print(list(STAGES)); print([f.name for f in dataclasses.fields(root_config(STAGES))])")
     out = subprocess.run([sys.executable, "-c", code], env={**os.environ, **installed}, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

@@ -35,9 +35,9 @@ hydra:
   output_subdir: null        # graspal writes the job's record (.hydra/) once the run is accepted
   callbacks:
     graspal_sweep:           # one sweep at a time in a sweep directory
-      _target_: graspal.sweep_lock.SweepLock
+      _target_: graspal.app.sweep_lock.SweepLock
     graspal_job_dir:         # a refused run leaves its directory as it found it
-      _target_: graspal.job_dirs.JobDirWatch
+      _target_: graspal.app.job_dirs.JobDirWatch
   job:
     name: graspal
     chdir: false

@@ -12,7 +12,7 @@ import numpy as np
 from graspal.control.base import Controller
 from graspal.control.closed_loop import run_closed_loop
 from graspal.control.robot import Robot
-from graspal.trial import Goal, SceneObject, Trial
+from graspal.core.trial import Goal, SceneObject, Trial
 
 
 @dataclass

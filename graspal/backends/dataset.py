@@ -7,10 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
-from graspal.errors import ConfigError, require
-from graspal.options import option
+from graspal.core.errors import ConfigError, require
+from graspal.core.options import option
 from graspal.recording import read_header, read_trials
-from graspal.trial import Trial
+from graspal.core.trial import Trial
 
 
 def _natural(path: Path) -> list[str | int]:

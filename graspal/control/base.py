@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from graspal.control.robot import Robot
-from graspal.trial import ControllerState, Goal
+from graspal.core.trial import ControllerState, Goal
 
 
 @dataclass(frozen=True)

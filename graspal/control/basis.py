@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.trial import ControllerState, classify
+from graspal.core.trial import ControllerState, classify
 
 
 def pseudoinverse(J: np.ndarray, damping: float = 0.0) -> np.ndarray:

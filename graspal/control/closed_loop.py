@@ -16,7 +16,7 @@ import numpy as np
 
 from graspal.control.base import Controller
 from graspal.control.robot import Robot
-from graspal.trial import PREGRASP, ControllerState, Frame, Goal, Trace, Trial
+from graspal.core.trial import PREGRASP, ControllerState, Frame, Goal, Trace, Trial
 
 
 class TrialRecorder:

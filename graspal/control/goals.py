@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import Goal
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import Goal
 
 
 def mirrored_goal(x: float, y: float, z: float, force: float) -> Goal:

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from graspal.control.base import ControlStep
 from graspal.control.basis import PotentialRate, Termination
 from graspal.control.robot import Robot
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import ControllerState, Goal
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import ControllerState, Goal
 
 SETTLE_S = 0.1  # default TRANSIENT time after a controller starts, s (also relabel's default)
 

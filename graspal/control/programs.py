@@ -9,8 +9,8 @@ from graspal.control.compress import Compress
 from graspal.control.primitive import Primitive
 from graspal.control.reach import Reach
 from graspal.control.robot import Robot
-from graspal.options import option
-from graspal.trial import ControllerState, Goal
+from graspal.core.options import option
+from graspal.core.trial import ControllerState, Goal
 
 
 class Sequence:

@@ -9,9 +9,9 @@ import numpy as np
 from graspal.control.basis import descend
 from graspal.control.primitive import Primitive, PrimitiveConfig
 from graspal.control.robot import Robot
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import Goal
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import Goal
 
 
 class Reach(Primitive):

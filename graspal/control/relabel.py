@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from graspal.control.basis import Termination
 from graspal.control.primitive import SETTLE_S
-from graspal.trial import ControllerState, Trace, Trial
+from graspal.core.trial import ControllerState, Trace, Trial
 
 
 def relabel_trace(trace: Trace, termination: Termination) -> ControllerState:

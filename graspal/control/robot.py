@@ -10,7 +10,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from graspal.trial import Camera
+from graspal.core.trial import Camera
 
 
 class Robot(Protocol):
@@ -54,7 +54,7 @@ class Robot(Protocol):
         """The depth camera's intrinsics and its pose in the robot frame now."""
 
     def link_poses(self) -> dict[str, np.ndarray]:
-        """Poses (4×4) in the robot frame now of the frames :mod:`graspal.robot_model` names: the head,
+        """Poses (4×4) in the robot frame now of the frames :mod:`graspal.robot.model` names: the head,
         each hand (its translation the hand's endpoint) and the camera (``camera().robot_T_camera``)."""
 
     def head_angle(self) -> float:

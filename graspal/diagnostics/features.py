@@ -14,9 +14,9 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from graspal.labelling import target_name
-from graspal.robot_model import paddle_extents
-from graspal.trial import Goal, Trial
+from graspal.recording.labelling import target_name
+from graspal.robot.model import paddle_extents
+from graspal.core.trial import Goal, Trial
 
 Extents = Callable[[str], tuple[float, float, float] | None]  # an object's upright (x, y, z) extents, m
 
@@ -37,7 +37,7 @@ class Features:
     geometry: np.ndarray  # (T, len(GEOMETRY)) float64, NaN where unknown
     target: np.ndarray  # (T,) names
     y: np.ndarray  # (T,) γ
-    split: np.ndarray  # (T,) graspal.trial.SPLITS: "train", "val", "test", "near"
+    split: np.ndarray  # (T,) graspal.core.trial.SPLITS: "train", "val", "test", "near"
     trial: np.ndarray  # (T,) trial ids
 
     def identity(self, names: list[str]) -> np.ndarray:

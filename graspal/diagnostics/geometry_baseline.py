@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspal.diagnostics.features import Features
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 
 
 @dataclass(frozen=True)

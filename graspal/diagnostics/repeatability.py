@@ -14,7 +14,7 @@ from typing import Iterable
 import numpy as np
 
 from graspal.control.base import Controller
-from graspal.trial import Trial
+from graspal.core.trial import Trial
 
 
 @dataclass(frozen=True)

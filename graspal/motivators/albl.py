@@ -61,7 +61,7 @@ from graspal.motivators.base import Motivator, QueryContext
 from graspal.motivators.common import predict
 from graspal.motivators.config import ALBLConfig, FLOOR
 from graspal.networks.base import GraspNetwork
-from graspal.pool import Candidates
+from graspal.core.pool import Candidates
 
 
 def _clock(device: torch.device) -> float:
@@ -146,7 +146,7 @@ class ActiveLearningByLearning:
     subset = True  # every arm scores U_s (module docstring)
     Config = ALBLConfig
 
-    plugin_options = ("arms",)  # Config.arms holds plugin nodes: whoever builds ALBL builds them (graspal.schema)
+    plugin_options = ("arms",)  # Config.arms holds plugin nodes: whoever builds ALBL builds them (graspal.app.schema)
 
     def __init__(self, config: Config, arms: Mapping[str, Motivator]) -> None:
         self.config = config

@@ -8,7 +8,7 @@ from typing import Protocol
 import torch
 
 from graspal.networks.base import GraspNetwork
-from graspal.pool import Candidates
+from graspal.core.pool import Candidates
 
 
 @dataclass(frozen=True)

@@ -12,11 +12,11 @@ from typing import Any, Callable, ClassVar, Mapping
 
 import torch
 
-from graspal.errors import require
+from graspal.core.errors import require
 from graspal.motivators.base import QueryContext
 from graspal.motivators.config import ImplementedConfig
 from graspal.networks.base import GraspNetwork, kept_mode
-from graspal.pool import Candidates
+from graspal.core.pool import Candidates
 
 Scorer = Callable[..., torch.Tensor]  # (network, context, **options) -> (len(candidates),) scores
 

@@ -12,9 +12,9 @@ import re
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import GOAL_SIZE
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import GOAL_SIZE
 
 # Which layers the one-sample look-ahead of 000 eq. (6) updates: "full" every layer (000 retrains the
 # network); "head" only the layers after the conv trunk, whose features of x and of U_e stay fixed.
@@ -93,7 +93,7 @@ def default_arms() -> dict[str, Any]:
 class ALBLConfig:
     """ALBL's options (graspal.motivators.albl): its arms, the Q_t it plays for, EXP4.P's floor, who advises."""
 
-    may_be_infinite: ClassVar[tuple[str, ...]] = ("query_time",)  # graspal.schema.check_numbers: inf is Q_A
+    may_be_infinite: ClassVar[tuple[str, ...]] = ("query_time",)  # graspal.app.schema.check_numbers: inf is Q_A
     arms: dict[str, Any] = option(
         {}, "name -> a motivator's plugin node (_target_ and its options); empty: ME, MEDO, MEIN, Hybrid "
         "(lookahead=head), Random")

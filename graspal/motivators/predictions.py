@@ -24,7 +24,7 @@ from typing import Callable, ClassVar
 
 import torch
 
-from graspal.errors import require
+from graspal.core.errors import require
 from graspal.motivators.base import QueryContext
 from graspal.motivators.common import forward, predict
 from graspal.motivators.config import MAX_DRAWS

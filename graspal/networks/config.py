@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import GOAL_SIZE
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import GOAL_SIZE
 
 # 001 Fig. 9: (filters, kernel, stride) of the five conv layers; conv_n stacks the first n.
 CONV_STACK: tuple[tuple[int, int, int], ...] = ((16, 8, 4), (32, 4, 2), (32, 4, 2), (32, 2, 1), (32, 2, 1))

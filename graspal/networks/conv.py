@@ -37,7 +37,7 @@ from torch.nn.utils import skip_init
 from graspal.networks.config import CONV_STACK, ConvNetConfig, trunk_shapes
 from graspal.networks.layers import dropout, normalise_depth
 from graspal.networks.probes import GoalProbes, depth_map, depth_map_size
-from graspal.trial import GOAL_SIZE
+from graspal.core.trial import GOAL_SIZE
 
 class ConvNet(nn.Module):
     """f_γ(z, g, s) → logits of P(γ | x): 001's conv trunk on depth, 000's goals and head angle after it."""

@@ -27,10 +27,10 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 from graspal.networks.config import ProbeConfig
-from graspal.robot_model import LINK_R_OPTICAL
-from graspal.trial import Camera
+from graspal.robot.model import LINK_R_OPTICAL
+from graspal.core.trial import Camera
 
 CLIP = 3.0  # a probe's value is clipped to ±CLIP units of ``scale``
 POOL = 2  # the depth map the probes sample is the image averaged over POOL×POOL pixels

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from graspal.errors import require
+from graspal.core.errors import require
 from graspal.networks.config import CONV_STACK
 from graspal.networks.conv import ConvNet
 from graspal.networks.layers import normalise_depth

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.errors import require
-from graspal.options import option
+from graspal.core.errors import require
+from graspal.core.options import option
 from graspal.training.config import PAPER_LR
 
 

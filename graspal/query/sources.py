@@ -19,12 +19,12 @@ import torch
 from graspal.backends.base import LiveBackend
 from graspal.control.base import Controller
 
-from graspal.errors import require
-from graspal.pool import Candidates, Pool
+from graspal.core.errors import require
+from graspal.core.pool import Candidates, Pool
 from graspal.query.config import QueryConfig
 from graspal.recording import ShardWriter
-from graspal.samples import Samples
-from graspal.trial import Goal, trial_seed
+from graspal.core.samples import Samples
+from graspal.core.trial import Goal, trial_seed
 
 
 class Source(Protocol):

@@ -4,7 +4,7 @@ One file ``state.pt`` (torch.save of plain tensors, numbers, strings, lists and 
 loads with ``weights_only=True``): the settings it was made with, the network's and the update's
 state dicts, L in the order it grew (U is the rest of the pool), every RNG state, the curve, and the
 motivator's own state (empty for motivators that keep none). A state is checked before it is resumed: L
-holds distinct rows of the pool, and the curve's rows are a learning curve's (graspal.artifacts.curve_row)
+holds distinct rows of the pool, and the curve's rows are a learning curve's (graspal.core.artifacts.curve_row)
 that ends at |L|; otherwise it is refused in one line naming the file.
 """
 
@@ -14,8 +14,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from graspal.artifacts import curve_row
-from graspal.errors import ConfigError, InputError
+from graspal.core.artifacts import curve_row
+from graspal.core.errors import ConfigError, InputError
 from graspal.training.checkpoint import load_plain, save_plain
 
 STATE = "state.pt"

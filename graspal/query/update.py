@@ -15,7 +15,7 @@ import numpy as np
 import torch
 
 from graspal.networks.base import GraspNetwork
-from graspal.pool import Pool
+from graspal.core.pool import Pool
 from graspal.training.step import optimizer, require_finite_weights, train_step
 
 

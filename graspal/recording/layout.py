@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any, Sequence
 
-from graspal import atomic
+from graspal.core import atomic
 from graspal.recording.format import CONTROL
 
 SHIPPED = Path(__file__).with_name("foxglove_layout.json")

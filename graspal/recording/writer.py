@@ -11,7 +11,7 @@ from typing import Mapping
 
 from mcap.writer import CompressionType, Writer
 
-from graspal import atomic
+from graspal.core import atomic
 from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     FORMAT_VERSION,
@@ -24,7 +24,7 @@ from graspal.recording.format import (
     upgrade,
 )
 from graspal.recording.reader import ShardReader
-from graspal.trial import Trial
+from graspal.core.trial import Trial
 
 log = logging.getLogger(__name__)
 WRITER = f"graspal {version('graspal')}"  # the installed distribution's version
@@ -33,7 +33,7 @@ WRITER = f"graspal {version('graspal')}"  # the installed distribution's version
 class ShardWriter:
     """Writes trials to one shard (zstd chunks); a trial is finished once its end record is flushed.
 
-    The file is first written under a temporary name of its own (graspal.atomic) and renamed onto ``path`` once its header,
+    The file is first written under a temporary name of its own (graspal.core.atomic) and renamed onto ``path`` once its header,
     metadata, config and (when resuming) the trials it keeps are on disk, so ``path`` never
     holds less than the trials it held before. After each trial the writer flushes and
     fsyncs: a killed writer loses at most the trial in progress.

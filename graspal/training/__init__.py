@@ -1,7 +1,7 @@
 """Training grasp networks (001 §II-C–§IV) and updating them per query (000 §IV-D).
 
 - ``config``: TrainConfig, OptimizerConfig (001's RMSProp, 000's Adam), plain data
-- ``data``: seeded batches over a graspal.pool.Pool, 001's frame subsampling, split by trial
+- ``data``: seeded batches over a graspal.core.pool.Pool, 001's frame subsampling, split by trial
 - ``fit``: fit (a fresh Lightning Trainer per call)
 - ``module``: the LightningModule (categorical cross-entropy)
 - ``checkpoint``: load_weights, network_from_checkpoint (``weights_only=True``, signature checked)

@@ -4,8 +4,8 @@ A Lightning checkpoint written by :func:`graspal.training.fit.fit` holds, beside
 ``"graspal"`` record of plain types: the network's class (``target``), its resolved config and
 ``signature()``, the train config, the seed and the per-epoch history. Loading into a network whose
 signature differs (another architecture, input size or input scaling) fails naming each difference.
-A checkpoint names its network's class, but only a registered network plugin (graspal.plugins) is built
-from one: no other name is imported; its recorded config's numbers are checked as options are (graspal.numbers). Checkpoints and other torch files are written whole (:func:`save_plain`).
+A checkpoint names its network's class, but only a registered network plugin (graspal.app.plugins) is built
+from one: no other name is imported; its recorded config's numbers are checked as options are (graspal.core.numbers). Checkpoints and other torch files are written whole (:func:`save_plain`).
 """
 
 from __future__ import annotations
@@ -24,10 +24,10 @@ from typing import Any
 import torch
 from torch import nn
 
-from graspal import atomic
-from graspal.errors import ConfigError, InputError
-from graspal.numbers import check_numbers
-from graspal.options import OPTION_GROUP, PluginOption
+from graspal.core import atomic
+from graspal.core.errors import ConfigError, InputError
+from graspal.core.numbers import check_numbers
+from graspal.core.options import OPTION_GROUP, PluginOption
 
 FORMAT = 1  # version of the "graspal" record inside checkpoints
 PREFIX = "network."  # GraspModule holds the network as ``self.network``
@@ -77,7 +77,7 @@ def load_plain(path: Path, expected: str, error: type[InputError] = InputError) 
 
 
 def save_plain(path: Path, data: Any) -> None:
-    """``torch.save`` of ``data`` into memory, then written whole to ``path`` (graspal.atomic): a kill or a full
+    """``torch.save`` of ``data`` into memory, then written whole to ``path`` (graspal.core.atomic): a kill or a full
     disk leaves the old file or none, and a full disk is one line naming the file and its file system."""
     buffer = io.BytesIO()
     torch.save(data, buffer)
@@ -129,7 +129,7 @@ def recorded_config(schema: type, data: dict) -> Any:
 
 def registered_networks() -> list[str]:
     """The classes of the installed network options, by dotted path: those the entry points of
-    :data:`OPTION_GROUP` declare (graspal's own and third parties'; graspal.plugins checks each list)."""
+    :data:`OPTION_GROUP` declare (graspal's own and third parties'; graspal.app.plugins checks each list)."""
     return sorted({o.target for ep in entry_points(group=OPTION_GROUP) for o in ep.load()
                    if isinstance(o, PluginOption) and o.group == "network"})
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from graspal.errors import require
-from graspal.options import option
+from graspal.core.errors import require
+from graspal.core.options import option
 
 # The learning rate each paper trains with: RMSProp α = 1e-5 (001 §II-D), Adam α = 1e-4 (000 §IV-B).
 PAPER_LR = {"rmsprop": 1e-5, "adam": 1e-4}

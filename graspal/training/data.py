@@ -7,9 +7,9 @@ from collections.abc import Iterator
 import numpy as np
 import torch
 
-from graspal.errors import InputError
-from graspal.pool import Pool
-from graspal.samples import Samples
+from graspal.core.errors import InputError
+from graspal.core.pool import Pool
+from graspal.core.samples import Samples
 
 # Stream tags for derive_seed, so shuffling, dropout and mirroring of one run never share a random stream.
 SHUFFLE, DROPOUT, MINIBATCH, MIRROR = 0, 1, 2, 3

@@ -38,11 +38,11 @@ from lightning.pytorch.loggers import Logger
 from torch import nn
 from tqdm import tqdm
 
-from graspal.artifacts import write_json, write_metrics
-from graspal.errors import InputError
-from graspal.pool import Pool
-from graspal.progress import progress, show
-from graspal.samples import Samples
+from graspal.core.artifacts import write_json, write_metrics
+from graspal.core.errors import InputError
+from graspal.core.pool import Pool
+from graspal.core.progress import progress, show
+from graspal.core.samples import Samples
 from graspal.training.checkpoint import differences, load_checkpoint, load_weights, network_record
 from graspal.training.config import TrainConfig
 from graspal.training.data import loader, subsample_frames

@@ -6,7 +6,7 @@ import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from graspal import atomic
+from graspal.core import atomic
 
 
 def plot_val_accuracy(curves: Mapping[str, Sequence[Mapping[str, float]]], path: Path) -> Path:

@@ -8,8 +8,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from graspal.pool import Pool
-from graspal.samples import Samples
+from graspal.core.pool import Pool
+from graspal.core.samples import Samples
 
 
 @torch.no_grad()

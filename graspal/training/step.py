@@ -11,7 +11,7 @@ from typing import Any
 import torch
 import torch.nn.functional as F
 
-from graspal.errors import ConfigError, require
+from graspal.core.errors import ConfigError, require
 from graspal.networks.base import GraspNetwork, kept_mode
 from graspal.training.config import PAPER_LR, OptimizerConfig
 

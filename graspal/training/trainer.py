@@ -1,7 +1,7 @@
 """The train stage's Lightning Trainer: the user's options (the ``trainer`` group) and graspal's own.
 
 The user's options reach :func:`build_trainer` as a factory (``hydra.utils.instantiate(cfg.trainer,
-_partial_=True)``, graspal.trainer_groups); graspal adds the settings in :data:`OWNED`: its loggers
+_partial_=True)``, graspal.app.trainer_groups); graspal adds the settings in :data:`OWNED`: its loggers
 come from the ``logger`` group, its checkpoints and one validation per epoch are the train stage's,
 and it runs in one process on one device under :class:`LightningEnvironment`. The environment is
 explicit because graspal's Slurm jobs are launched by Hydra's submitit launcher, one process per job:
@@ -24,7 +24,7 @@ import lightning as L
 from lightning.fabric.plugins.environments import LightningEnvironment
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 
-from graspal import atomic
+from graspal.core import atomic
 from graspal.training.checkpoint import load_checkpoint, save_plain
 
 TrainerFactory = Callable[..., L.Trainer]  # the user's Trainer options, waiting for graspal's own (OWNED)

@@ -25,8 +25,8 @@ from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
 from graspal.control.base import Controller
 from graspal.control.goals import GoalSampler
-from graspal.errors import require
-from graspal.trial import SPLITS, Goal, SceneObject, Trial
+from graspal.core.errors import require
+from graspal.core.trial import SPLITS, Goal, SceneObject, Trial
 
 SCENE, OBSERVATION, TRIAL = 0, 1, 2  # random streams of one seed
 

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 from graspal.backends.pybullet.catalog import CATALOG, TARGETS
 from graspal.backends.pybullet.objects import DISTRACTORS
 from graspal.control.goals import GoalSampler
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import SPLITS
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import SPLITS
 
 
 @dataclass
@@ -103,7 +103,7 @@ class SceneConfig:
             seen |= set(getattr(self, key))
 
     def targets(self, split: str) -> list[str]:
-        """The target objects of ``split`` (one of graspal.trial.SPLITS)."""
+        """The target objects of ``split`` (one of graspal.core.trial.SPLITS)."""
         require(split in TARGET_KEYS, "split", split, f"one of {', '.join(TARGET_KEYS)}")
         return getattr(self, TARGET_KEYS[split])
         for key in ("train_distractors", "test_distractors"):

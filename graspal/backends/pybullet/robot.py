@@ -1,6 +1,6 @@
 """The uBot-6-like robot in pybullet: graspal.control.robot.Robot over one BulletClient.
 
-The robot is :mod:`graspal.robot_model`'s URDF; its wrist joints cancel the arm's rotations. Robot
+The robot is :mod:`graspal.robot.model`'s URDF; its wrist joints cancel the arm's rotations. Robot
 frame = world frame: origin on the ground plane under the torso, x forward, y left, z up.
 
 The arm joints are torque-driven by a PD servo (gravity compensated) computed every physics
@@ -20,9 +20,9 @@ from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.camera import DepthCamera
 from graspal.backends.pybullet.config import RobotConfig
 from graspal.control.basis import descend
-from graspal.robot_model import (ARM_JOINTS, CAMERA_FRAME, CAMERA_LINK, FRAME_LINK, HAND_LINK, HANDS, HEAD_JOINT,
+from graspal.robot.model import (ARM_JOINTS, CAMERA_FRAME, CAMERA_LINK, FRAME_LINK, HAND_LINK, HANDS, HEAD_JOINT,
                                  URDF, WRIST_JOINTS)
-from graspal.trial import Camera
+from graspal.core.trial import Camera
 
 COLLIDE = 1  # collision filter group and mask of everything in the world that collides
 

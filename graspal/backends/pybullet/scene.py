@@ -18,7 +18,7 @@ from graspal.backends.pybullet.catalog import CATALOG
 from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.config import SceneConfig
 from graspal.backends.pybullet.robot import COLLIDE
-from graspal.trial import SceneObject
+from graspal.core.trial import SceneObject
 
 DISTRACTOR_KINDS = ("out_of_reach", "on_top", "occluding")
 
@@ -30,7 +30,7 @@ class Placement:
     spec: ObjectSpec
     position: np.ndarray
     yaw: float
-    role: str  # "target" or "distractor" (graspal.trial.SceneObject.role)
+    role: str  # "target" or "distractor" (graspal.core.trial.SceneObject.role)
 
 
 class SceneSampler:

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from graspal.errors import require
-from graspal.options import PluginOption, option
+from graspal.core.errors import require
+from graspal.core.options import PluginOption, option
 
 
 @dataclass

@@ -28,7 +28,7 @@ def measure(rate: int, every: int, trials: int, core_env: dict[str, str]) -> dic
     from graspal_ros.launch import DriverProcess
 
     from graspal.control.programs import Grasp
-    from graspal.schema import build
+    from graspal.app.schema import build
 
     latencies: list[int] = []  # command arrival − its stamp (the state's), ns
     turnarounds: list[int] = []  # command arrival − arrival of the joint states it answers, ns

@@ -20,9 +20,9 @@ import numpy as np
 from graspal.backends.base import Observation, Scene
 from graspal.control.base import Controller
 from graspal.control.goals import GoalSampler
-from graspal.errors import require
-from graspal.options import option
-from graspal.trial import Goal, Trial
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.core.trial import Goal, Trial
 from graspal_ros.config import RobotConfig
 from graspal_ros.errors import RosBridgeError
 from graspal_ros.scene import REWIND, SCENE

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from graspal.errors import require
-from graspal.options import option
-from graspal.robot_model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT
+from graspal.core.errors import require
+from graspal.core.options import option
+from graspal.robot.model import ARM_JOINTS, CAMERA_LINK, HAND_LINK, HANDS, HEAD_JOINT
 
 JOINT_STATE = "sensor_msgs/JointState"
 IMAGE = "sensor_msgs/Image"
@@ -71,7 +71,7 @@ class RobotConfig:
     topics: Topics = option(Topics, "where the robot's state, camera and commands go")
     robot_description: str = option("/robot_description", "ROS parameter holding the robot's URDF (its driver sets it)")
     urdf: str = option("", 'a URDF file to read instead of the parameter ("" = the parameter)')
-    # Joints and links default to graspal.robot_model's (the robot graspal-ros-driver serves).
+    # Joints and links default to graspal.robot.model's (the robot graspal-ros-driver serves).
     arms: dict[str, list[str]] = option(
         {h: list(ARM_JOINTS[h]) for h in HANDS}, "each hand's arm joints, the controllers' τ")
     hand_links: dict[str, str] = option(dict(HAND_LINK), "URDF link whose origin is the hand's endpoint σ")

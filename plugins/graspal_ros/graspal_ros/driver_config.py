@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from graspal.backends.pybullet.backend import PybulletBackend
-from graspal.errors import require
-from graspal.robot_model import HANDS
+from graspal.core.errors import require
+from graspal.robot.model import HANDS
 from graspal_ros.config import Topics
 
 

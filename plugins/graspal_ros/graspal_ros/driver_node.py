@@ -16,8 +16,8 @@ import numpy as np
 import pybullet as p
 
 from graspal.backends.pybullet.backend import PybulletBackend
-from graspal.errors import InputError
-from graspal.robot_model import ARM_JOINTS, HANDS, HEAD_JOINT, URDF
+from graspal.core.errors import InputError
+from graspal.robot.model import ARM_JOINTS, HANDS, HEAD_JOINT, URDF
 from graspal_ros import codec, ros
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH
 from graspal_ros.driver_config import DriverConfig

@@ -1,6 +1,6 @@
 """The bridge's one error: the ROS graph is not what the backend's config describes."""
 
-from graspal.errors import InputError
+from graspal.core.errors import InputError
 
 
 class RosBridgeError(InputError):

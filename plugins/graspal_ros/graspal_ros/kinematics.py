@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.errors import ConfigError
+from graspal.core.errors import ConfigError
 
 MOVING = ("revolute", "continuous", "prismatic")
 # REP 103: a camera's optical frame (z forward, x right, y down) in its body frame (x forward, y left, z up)

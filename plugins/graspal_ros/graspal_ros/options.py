@@ -5,7 +5,7 @@ graspal imports this module when its command starts; graspal_ros.backend imports
 
 from __future__ import annotations
 
-from graspal.options import PluginOption
+from graspal.core.options import PluginOption
 from graspal_ros.backend import RosBackend
 
 OPTIONS = [

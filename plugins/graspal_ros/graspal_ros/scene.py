@@ -18,7 +18,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from graspal.trial import SceneObject
+from graspal.core.trial import SceneObject
 
 SCENE, REWIND = "scene", "rewind"
 

@@ -17,9 +17,9 @@ from graspal_ros.launch import DriverProcess, Roscore, ros_missing
 
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
-from graspal.robot_model import URDF
-from graspal.schema import build
-from graspal.trial import ControllerState
+from graspal.robot.model import URDF
+from graspal.app.schema import build
+from graspal.core.trial import ControllerState
 
 MISSING = ros_missing()
 pytestmark = [pytest.mark.ros, pytest.mark.skipif(bool(MISSING), reason=f"needs ROS 1: {MISSING}"),

@@ -13,7 +13,7 @@ marked with graspal's commit and the dataset's digest; no state, no dataset is c
 
 The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic on one kind of CPU, about 7
 minutes), and must be the one ``dataset.json`` names, which every committed episode ran on: bitwise, or, on
-another kind of CPU, with the same labels and float moments (graspal.dataset_identity); where it differs the
+another kind of CPU, with the same labels and float moments (graspal.core.dataset_identity); where it differs the
 script stops and says so. ``data/train/summary.json`` here is the whole-training-set network's summary (the
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
@@ -34,7 +34,7 @@ import threading
 import time
 from pathlib import Path
 
-from graspal.dataset_identity import difference, identity
+from graspal.core.dataset_identity import difference, identity
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]

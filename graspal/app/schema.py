@@ -1,0 +1,138 @@
+"""Config schemas: every plugin's options are a dataclass, checked before any work starts.
+
+A plugin is a class named by ``_target_`` in a config node. It declares its options as a
+dataclass ``Config`` (typed fields, each declared with :func:`graspal.core.options.option` and its one-line
+description) and is constructed as ``cls(config)``. :func:`build` merges the node into that schema,
+so a wrong type or an unknown key fails with the key's full path, and runs the dataclass's
+``__post_init__``, where :func:`require` checks ranges; before it, :func:`check_numbers` refuses a float
+that is not finite (unless the Config names the field in ``may_be_infinite``) and an integer no int64 holds.
+Each plugin option is registered in Hydra's ConfigStore from its Config (:func:`store_options`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Iterable, TypeVar
+
+from hydra.core.config_store import ConfigStore
+from hydra.utils import get_class
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from graspal.core.errors import ConfigError, require
+from graspal.core.numbers import check_numbers, nested_dataclass
+from graspal.core.options import PluginOption
+
+T = TypeVar("T")
+
+
+def chosen(cfg: Any, group: str) -> bool:
+    """Whether ``group`` names a plugin: its node has a ``_target_``. A node of options alone is the settings
+    a preset gives for when the group is chosen (wong2016's fixed goal for any ``+backend=``)."""
+    node = cfg.get(group)
+    return node is not None and OmegaConf.select(node, "_target_", default=None) is not None
+
+
+def type_name(hint: Any) -> str:
+    """A field's type as a message names it: ``int``, ``list[float]``, ``str | None``."""
+    import typing
+
+    return str(hint).replace("typing.", "") if typing.get_args(hint) else getattr(hint, "__name__", str(hint))
+
+
+def _describe(err: OmegaConfBaseException, prefix: str, schema: type, data: dict[str, Any]) -> str:
+    """``key=value: expected <type>`` for a value of a schema's own field, else the key and OmegaConf's line."""
+    import typing
+
+    field = getattr(err, "key", None)
+    hint = typing.get_type_hints(schema).get(field) if isinstance(field, str) and field in data else None
+    if hint is not None:
+        return f"{prefix}.{field}={data[field]!r}: expected {type_name(hint)}"
+    key = getattr(err, "full_key", None) or getattr(err, "key", None) or "?"
+    key = f"{prefix}.{key}" if prefix and not str(key).startswith(prefix) else str(key)
+    msg = str(err).splitlines()[0]
+    return f"{key}: {msg}"
+
+
+def to_schema(schema: type[T], node: Any, path: str) -> T:
+    """Merge ``node`` into the dataclass ``schema`` and return the checked dataclass instance.
+
+    ``path`` is the node's dotted place in the whole config (``"motivator"``), used in messages.
+    """
+    data = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node or {})
+    data.pop("_target_", None)
+    names = {f.name for f in dataclasses.fields(schema)}  # type: ignore[arg-type]
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ConfigError(
+            f"{path}.{unknown[0]}: unknown key; {schema.__qualname__} takes {', '.join(sorted(names))}"
+        )
+    for name, value in data.items():  # nested sections first, so their errors carry their own path
+        nested = nested_dataclass(schema, name)
+        if nested is not None:
+            require(isinstance(value, dict), f"{path}.{name}", value, f"a mapping of {nested.__qualname__} options")
+            to_schema(nested, value, f"{path}.{name}")
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(schema), data)
+        check_numbers(schema, OmegaConf.to_container(merged))  # before __post_init__ compares them
+        obj = OmegaConf.to_object(merged)
+    except OmegaConfBaseException as err:
+        raise ConfigError(_describe(err, path, schema, data)) from None
+    except ConfigError as err:
+        raise ConfigError(f"{path}.{err}") from None
+    return obj  # type: ignore[return-value]
+
+
+def plugin_class(node: Any, path: str) -> type:
+    """The class a plugin node names by ``_target_``."""
+    target = node.get("_target_") if node is not None else None
+    require(isinstance(target, str), f"{path}._target_", target, "the dotted name of a plugin class")
+    try:
+        cls = get_class(target)
+    except Exception as err:  # hydra wraps import errors in several types
+        raise ConfigError(f"{path}._target_={target!r}: cannot import it ({str(err).splitlines()[0]})") from None
+    require(
+        dataclasses.is_dataclass(getattr(cls, "Config", None)),
+        f"{path}._target_",
+        target,
+        "a plugin class with a dataclass `Config`",
+    )
+    return cls
+
+
+def check(node: Any, path: str) -> Any:
+    """Validate a plugin node against its class's ``Config``, and the plugin nodes it holds; return the config."""
+    cls = plugin_class(node, path)
+    config = to_schema(cls.Config, node, path)
+    for key in getattr(cls, "plugin_options", ()):
+        for name, part in getattr(config, key).items():
+            check(part, f"{path}.{key}.{name}")
+    return config
+
+
+def build(node: Any, path: str, **extra: Any) -> Any:
+    """Validate a plugin node and construct the plugin as ``cls(config, **parts, **extra)``.
+
+    A plugin that composes others (ALBL's arms) names, in ``plugin_options``, its Config fields that map
+    names to plugin nodes; each is built here and passed as the keyword of that field, name -> plugin.
+    """
+    cls = plugin_class(node, path)
+    config = to_schema(cls.Config, node, path)
+    parts = {key: {name: build(part, f"{path}.{key}.{name}") for name, part in getattr(config, key).items()}
+             for key in getattr(cls, "plugin_options", ())}
+    return cls(config, **parts, **extra)
+
+
+def option_node(option: PluginOption) -> dict[str, Any]:
+    """The config node of a plugin option: its class's ``_target_`` and every option's default (over Config's
+    defaults, the option's ``values``), so each can be overridden (``network.dropout=0.5``) and ``--cfg job``
+    shows them all. A plain mapping, not a typed node: graspal's own check reports a bad key in one line."""
+    merged = OmegaConf.merge(OmegaConf.structured(option.config), dict(option.values))
+    return {"_target_": option.target, **OmegaConf.to_container(merged)}  # type: ignore[dict-item]
+
+
+def store_options(options: Iterable[PluginOption]) -> None:
+    """Register each plugin option in Hydra's ConfigStore as ``group/name`` (what ``motivator=ee`` loads)."""
+    store = ConfigStore.instance()
+    for option in options:
+        store.store(group=option.group, name=option.name, node=option_node(option), provider="graspal")

@@ -1,0 +1,133 @@
+"""The ``trainer`` and ``callbacks`` groups (lightning-hydra-template's manner): checked when the run is
+planned, instantiated with ``hydra.utils.instantiate`` for the train stage (graspal.training.trainer
+adds graspal's own settings)."""
+
+from __future__ import annotations
+
+import inspect
+import logging
+import math
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator, Mapping
+
+import lightning as L
+from hydra.utils import instantiate
+from lightning.fabric.utilities.exceptions import MisconfigurationException
+from omegaconf import DictConfig, OmegaConf
+
+from graspal.core.errors import ConfigError, require
+from graspal.app.rundir import paths_inside
+from graspal.app.targets import checked_class
+from graspal.training.trainer import OWNED, TrainerFactory, build_trainer
+
+log = logging.getLogger(__name__)
+
+
+def trainer_factory(options: Mapping[str, Any], announce: bool = True) -> TrainerFactory:
+    """The Trainer ``options`` describe (``_target_``: lightning.pytorch.Trainer or a subclass), waiting for
+    graspal's own settings; options that are nodes with a ``_target_`` (a profiler) are instantiated too.
+    ``announce``: log it (the train stage's build, not the plan's check)."""
+    target = options.get("_target_")
+    checked_class(target, "trainer", L.Trainer, "lightning.pytorch.Trainer")
+    if announce:
+        log.info("trainer: instantiating <%s>", target)
+    return instantiate(options, _partial_=True, _convert_="all")
+
+
+GRASPAL_CHOSEN = ("_target_", "max_epochs", "accelerator", "precision", "log_every_n_steps", "enable_model_summary")
+
+
+def fingerprinted(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The Trainer options a run's results depend on: those graspal chooses (GRASPAL_CHOSEN) and every other
+    at a value other than Lightning's default. trainer/default.yaml lists arguments at Lightning's defaults so
+    that they override without ``+``; a run with one listed at its default is the run without it."""
+    defaults = {k: p.default for k, p in inspect.signature(L.Trainer.__init__).parameters.items()}
+    return {k: v for k, v in options.items() if k in GRASPAL_CHOSEN or k not in defaults or v != defaults[k]}
+
+
+@contextmanager
+def quiet_lightning() -> Iterator[None]:
+    """Lightning's INFO records (``GPU available: …``) held back: a Trainer built to check the options at
+    planning is built again by the train stage, which reports it."""
+    loggers = [logging.getLogger(name) for name in ("lightning.pytorch", "lightning.fabric")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+
+
+INT_MAX = 2**63 - 1  # what torch and Lightning hold in an integer
+MAX_EPOCHS = 10**6
+
+
+def _count(value: Any) -> bool:
+    """A positive int (not a bool: ``trainer.max_epochs=true`` is no number of epochs)."""
+    return isinstance(value, int) and not isinstance(value, bool) and value > 0
+
+
+def check_trainer(options: Mapping[str, Any] | None) -> None:
+    """Refuse, before any work, Trainer options that Lightning or graspal would refuse later."""
+    if options is None:
+        raise ConfigError("trainer: missing; expected the trainer group's options (trainer=default)")
+    make = trainer_factory(options, announce=False)
+    arguments = inspect.signature(make.func.__init__).parameters
+    for key in options:
+        if key in OWNED:
+            raise ConfigError(f"trainer.{key}: set by graspal ({OWNED[key]})")
+        if key != "_target_" and key not in arguments:
+            raise ConfigError(f"trainer.{key}: not an argument of {options['_target_']}")
+    for key, value in options.items():
+        numbers = value if isinstance(value, (list, tuple)) else [value]
+        require(all(math.isfinite(v) for v in numbers if isinstance(v, float)), f"trainer.{key}", value,
+                "finite numbers")
+        require(all(abs(v) <= INT_MAX for v in numbers if isinstance(v, int)), f"trainer.{key}", value,
+                f"integers of at most {INT_MAX}")
+    epochs, steps = options.get("max_epochs"), options.get("log_every_n_steps", 50)
+    require(_count(epochs) and epochs <= MAX_EPOCHS, "trainer.max_epochs", epochs,
+            f"a positive number of epochs, at most {MAX_EPOCHS:,}")
+    require(_count(steps), "trainer.log_every_n_steps", steps, "a positive integer")
+    try:
+        with quiet_lightning():
+            build_trainer(make, [], [], None)
+    except (TypeError, ValueError, RuntimeError, MisconfigurationException) as err:
+        raise ConfigError(f"trainer ({_device(options)}): {str(err).strip().splitlines()[0]}") from None
+
+
+def _device(options: Mapping[str, Any]) -> str:
+    """``accelerator=…, precision=…`` of the Trainer ``options``, each naming the key it is taken from (the
+    default's ``${fabric.precision}``)."""
+    raw = OmegaConf.to_container(options, resolve=False) if isinstance(options, DictConfig) else dict(options)
+    shown = []
+    for key in ("accelerator", "precision"):
+        source = str(raw.get(key))
+        origin = f" from {source[2:-1]}" if source.startswith("${") and source.endswith("}") else ""
+        shown.append(f"{key}={options.get(key)!r}{origin}")
+    return ", ".join(shown)
+
+
+def build_callbacks(nodes: Mapping[str, Any] | None, out: Path | None = None) -> list[L.Callback]:
+    """The callbacks the ``callbacks`` group chose (name -> node with ``_target_``; a null node is left out),
+    each class checked before it is built; with ``out`` (the train stage's directory), their relative paths
+    lie under it (the orchestrator has checked that every path lies in the run), and each build is logged
+    (without: the plan's check)."""
+    callbacks = []
+    for name, node in (nodes or {}).items():
+        if node is None:
+            continue
+        if not isinstance(node, Mapping) or "_target_" not in node:
+            raise ConfigError(f"callbacks.{name}: {node!r}; expected a callback config with a _target_")
+        checked_class(node["_target_"], f"callbacks.{name}", L.Callback, "lightning.pytorch.Callback")
+        paths = paths_inside(node, f"callbacks.{name}", out, out.parent) if out is not None else {}
+        if out is not None:
+            log.info("callbacks.%s: instantiating <%s>", name, node["_target_"])
+        try:
+            callback = instantiate(node, **paths)
+        except Exception as err:  # Hydra wraps the callback's own error
+            raise ConfigError(f"callbacks.{name}: {str(err.__cause__ or err).strip().splitlines()[-1]}") from None
+        callbacks.append(callback)
+    return callbacks
