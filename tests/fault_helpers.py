@@ -20,6 +20,27 @@ from graspal.core.errors import InputError
 NOISE = re.compile(r"^(pybullet build time|argv\[0\]=|\[\d{4}-\d\d-\d\d [^]]*\]\[|[^:|]+: +\d+%\|)|srun")  # banners, logs, bars
 
 
+HEAVY = ("torch", "lightning", "pybullet", "matplotlib")
+# The command run with an import finder ahead of every other that refuses the heavy libraries, and says so.
+BLOCKED = f"""
+import sys
+class Blocked:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in {HEAVY!r}:
+            print("BLOCKED import of " + name, file=sys.stderr)
+            raise ImportError("blocked: " + name)
+sys.meta_path.insert(0, Blocked())
+sys.argv = ["graspal", *sys.argv[1:]]
+from graspal.__main__ import main
+main()
+"""
+
+
+def run_blocked(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``graspal args`` with torch, Lightning, pybullet and matplotlib refused at import (BLOCKED)."""
+    return subprocess.run([sys.executable, "-c", BLOCKED, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
 def refusal(err: BaseException, *names: str) -> str:
     """``err`` is a graspal InputError whose single line names each of ``names`` and never advises
     ``weights_only=False``."""

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 from conftest import compose_run, run_graspal
-from fault_helpers import one_line, refused, started_run
+from fault_helpers import copy_run, one_line, refused, run_blocked, started_run
 
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
@@ -144,6 +144,31 @@ def test_every_section_is_checked_whether_or_not_its_stage_runs(tmp_path: Path, 
     cfg = compose_run(["+backend=pybullet", "stages=[label]", *overrides])
     refused(lambda: run_pipeline(cfg, tmp_path / "run", STAGES), *names)
     assert not (tmp_path / "run").exists()
+
+
+CHEAP_REFUSALS = {  # a command refused before its work needs a library: overrides -> what the line names
+    "a section": (["collect.trials=-1"], ["collect.trials=-1"]),
+    "a network's option": (["network.dropout=7"], ["network.dropout=7"]),
+    "an ALBL arm's option": (["motivator=albl", "+motivator.arms.me.bogus=1"], ["motivator.arms.me", "bogus"]),
+    "the Trainer's numbers": (["trainer.max_epochs=0"], ["trainer.max_epochs=0"]),
+}
+
+
+@pytest.mark.parametrize("case", list(CHEAP_REFUSALS))
+def test_a_refusal_comes_before_torch_lightning_or_pybullet_load(tmp_path: Path, case: str) -> None:
+    """Only the Trainer's own arguments need Lightning to judge them (last in the plan): any other refusal is
+    made with the heavy libraries blocked, in about a second instead of the seven their loading takes."""
+    overrides, names = CHEAP_REFUSALS[case]
+    out = run_blocked("+backend=pybullet", "stages=[collect]", *overrides, cwd=tmp_path)
+    assert "BLOCKED" not in out.stderr, out.stderr[-2000:]
+    one_line(out, 2, *names)
+
+
+def test_a_run_made_with_another_config_is_refused_before_torch_loads(tmp_path: Path, collected: Path) -> None:
+    run = copy_run(collected, tmp_path / "run")  # collected with collect.trials=40
+    out = run_blocked("+backend=pybullet", "stages=[collect]", "collect.trials=3", f"hydra.run.dir={run}", cwd=tmp_path)
+    assert "BLOCKED" not in out.stderr, out.stderr[-2000:]
+    one_line(out, 2, "made with another config")
 
 
 def test_a_section_of_a_stage_not_run_is_refused_by_the_command(tmp_path: Path) -> None:

@@ -16,7 +16,7 @@ from fault_helpers import finish, said, start, wait_for
 
 COMMANDS = {  # a command that loads torch as it starts, then is refused (exit 2) unless a signal stops it
     "evaluate": ["evaluate", "no-run", "no-novel"],
-    "the Hydra app": ["+backend=pybullet", "stages=[collect]", "collect.trials=-1"],
+    "the Hydra app": ["+backend=pybullet", "stages=[collect]", "+trainer.bogus=1"],  # Lightning's to refuse
 }
 MOMENTS = {  # seconds after torch's library is mapped (torch's own modules load for a second or more after it)
     "as torch's library is mapped": 0.0,

@@ -12,24 +12,10 @@ from pathlib import Path
 
 import pytest
 from conftest import run_graspal
-from fault_helpers import one_line
+from fault_helpers import BLOCKED, one_line
 
 from graspal.app.help import SUBCOMMANDS
 
-HEAVY = ("torch", "lightning", "pybullet", "matplotlib")
-# The command run with an import finder ahead of every other that refuses the heavy libraries, and says so.
-BLOCKED = f"""
-import sys
-class Blocked:
-    def find_spec(self, name, path=None, target=None):
-        if name.split(".")[0] in {HEAVY!r}:
-            print("BLOCKED import of " + name, file=sys.stderr)
-            raise ImportError("blocked: " + name)
-sys.meta_path.insert(0, Blocked())
-sys.argv = ["graspal", *sys.argv[1:]]
-from graspal.__main__ import main
-main()
-"""
 HELPS = ["", *SUBCOMMANDS]
 # CPU seconds each help may take. graspal's own composes the whole config (Hydra: about 0.2 s) after loading
 # every stage and plugin option (graspal.app.schema.store_options: about 0.2 s); it took 3.5 s when Hydra listed

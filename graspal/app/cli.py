@@ -91,8 +91,6 @@ def help_text(overrides: list[str]) -> str:
 @hydra.main(version_base="1.3", config_path=PRIMARY_CONFIG, config_name="config")
 def app(cfg: DictConfig) -> dict[str, Any] | None:
     """Run the chosen stages into this job's output directory."""
-    import lightning  # noqa: F401  the run's libraries load while a signal still ends the process at once
-
     from graspal.app.orchestrator import run_pipeline
 
     raise_interrupted()

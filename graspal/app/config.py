@@ -97,6 +97,13 @@ def check_sections(cfg: DictConfig, stages: Mapping[str, Stage]) -> dict[str, An
     return settings
 
 
+def check_libraries(cfg: DictConfig, stages: Mapping[str, Stage], settings: Mapping[str, Any]) -> None:
+    """Every stage's checks that need the libraries its work loads (Stage.check_libraries), whether or not the
+    stage is chosen: the plan's last, after every check that needs none."""
+    for name, stage in stages.items():
+        stage.check_libraries(cfg, settings[name])
+
+
 def renamed(old: str) -> str:
     return f"{old}: renamed {RENAMED[old]}; use {RENAMED[old]}=…"
 

@@ -20,8 +20,8 @@ from typing import Any, Callable, Mapping
 from omegaconf import DictConfig, OmegaConf
 
 from graspal.app import schema
-from graspal.app.config import FabricConfig, check_sections
-from graspal.app.plugins import PLUGIN_GROUPS
+from graspal.app.config import FabricConfig, check_libraries, check_sections
+from graspal.app.plugins import PLUGIN_GROUPS, plugin_options
 from graspal.app.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, paths_inside, sections_of
 from graspal.app.stage import Stage, StageContext
 from graspal.core.errors import ConfigError, InputError, require
@@ -60,10 +60,11 @@ def check_callback_paths(cfg: DictConfig, root: Path) -> None:
 
 
 def check_plugins(cfg: DictConfig) -> None:
-    """Every chosen plugin's node against its class's schema."""
+    """Every chosen plugin's node against its class's schema (a registered plugin's class is not imported)."""
+    registered = {option.target: option.config for option in plugin_options()}
     for group in PLUGIN_GROUPS:
         if cfg.get(group) is not None and (group != "backend" or schema.chosen(cfg, group)):
-            schema.check(cfg[group], group)
+            schema.check(cfg[group], group, registered)
 
 
 ACCELERATORS = ("auto", "cpu", "cuda", "gpu", "mps")  # Fabric's, less those graspal does not run on (tpu)
@@ -136,6 +137,7 @@ def plan(cfg: DictConfig, run: RunDir, stages: Mapping[str, Stage], backend_opti
         record = StageRecord("running", fp, sections, record_inputs(inputs))
         done = old is not None and run.done(stage.name) is not None  # its directory deleted: run it again
         plans.append(Plan(stage, settings, inputs, record, done, None if done else old))
+    check_libraries(cfg, stages, settings_of)
     return plans
 
 
@@ -199,9 +201,9 @@ def run_pipeline(
     run = RunDir(check_dir("run directory", root, exists=False))
     run.check_ours()
     with run.lock():
-        route_lightning()
         try:
             plans = plan(cfg, run, stages, backend_options or [])
+            route_lightning()
             fabric = make_fabric(cfg, run.root)  # before any stage: a bad fabric setting is a config error too
         except InputError as err:
             if record_failure:

@@ -12,7 +12,8 @@ Each plugin option is registered in Hydra's ConfigStore from its Config (:func:`
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Iterable, TypeVar
+import importlib.util
+from typing import Any, Iterable, Mapping, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from hydra.utils import get_class
@@ -100,26 +101,44 @@ def plugin_class(node: Any, path: str) -> type:
     return cls
 
 
-def check(node: Any, path: str) -> Any:
-    """Validate a plugin node against its class's ``Config``, and the plugin nodes it holds; return the config."""
-    cls = plugin_class(node, path)
-    config = to_schema(cls.Config, node, path)
-    for key in getattr(cls, "plugin_options", ()):
+def config_class(node: Any, path: str, registered: Mapping[str, type]) -> type:
+    """The ``Config`` of the plugin a node names: a registered option's (``registered``: target -> Config), its
+    module found but not yet imported (a network's imports torch: that waits for the stage that builds it),
+    else the class's own, imported."""
+    target = node.get("_target_") if node is not None else None
+    if isinstance(target, str) and target in registered:
+        module = target.rpartition(".")[0]
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        require(found, f"{path}._target_", target, f"a plugin class in an installed module ({module} is not)")
+        return registered[target]
+    return plugin_class(node, path).Config
+
+
+def check(node: Any, path: str, registered: Mapping[str, type] | None = None) -> Any:
+    """Validate a plugin node against its class's ``Config``, and the plugin nodes it holds (the fields the
+    Config names in ``plugin_options``); return the config. ``registered``: target -> Config of the registered
+    plugin options, whose classes are not imported to check them."""
+    registered = registered or {}
+    config = to_schema(config_class(node, path, registered), node, path)
+    for key in getattr(config, "plugin_options", ()):
         for name, part in getattr(config, key).items():
-            check(part, f"{path}.{key}.{name}")
+            check(part, f"{path}.{key}.{name}", registered)
     return config
 
 
 def build(node: Any, path: str, **extra: Any) -> Any:
     """Validate a plugin node and construct the plugin as ``cls(config, **parts, **extra)``.
 
-    A plugin that composes others (ALBL's arms) names, in ``plugin_options``, its Config fields that map
+    A plugin that composes others (ALBL's arms) names, in its Config's ``plugin_options``, the fields that map
     names to plugin nodes; each is built here and passed as the keyword of that field, name -> plugin.
     """
     cls = plugin_class(node, path)
     config = to_schema(cls.Config, node, path)
     parts = {key: {name: build(part, f"{path}.{key}.{name}") for name, part in getattr(config, key).items()}
-             for key in getattr(cls, "plugin_options", ())}
+             for key in getattr(config, "plugin_options", ())}
     return cls(config, **parts, **extra)
 
 

@@ -33,6 +33,10 @@ class Stage:
     def check(self, cfg: DictConfig, settings: Any) -> None:
         """Refuse, at planning, settings that depend on other sections (the stage's own are checked already)."""
 
+    def check_libraries(self, cfg: DictConfig, settings: Any) -> None:
+        """Refuse, last in the plan, settings that only a library the work loads can judge (the train stage's
+        Trainer arguments: Lightning), so that a command refused for anything else is refused before it loads."""
+
     def sections_for(self, cfg: DictConfig, settings: Any) -> tuple[str, ...]:
         """The sections its artifacts depend on, where they depend on the settings; ``sections`` by default."""
         return self.sections

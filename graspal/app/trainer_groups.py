@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import inspect
 import logging
-import math
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator, Mapping
@@ -16,9 +15,10 @@ from hydra.utils import instantiate
 from lightning.fabric.utilities.exceptions import MisconfigurationException
 from omegaconf import DictConfig, OmegaConf
 
-from graspal.core.errors import ConfigError, require
+from graspal.core.errors import ConfigError
 from graspal.app.rundir import paths_inside
 from graspal.app.targets import checked_class
+from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.training.trainer import OWNED, TrainerFactory, build_trainer
 
 log = logging.getLogger(__name__)
@@ -61,19 +61,10 @@ def quiet_lightning() -> Iterator[None]:
             logger.setLevel(level)
 
 
-INT_MAX = 2**63 - 1  # what torch and Lightning hold in an integer
-MAX_EPOCHS = 10**6
-
-
-def _count(value: Any) -> bool:
-    """A positive int (not a bool: ``trainer.max_epochs=true`` is no number of epochs)."""
-    return isinstance(value, int) and not isinstance(value, bool) and value > 0
-
-
 def check_trainer(options: Mapping[str, Any] | None) -> None:
-    """Refuse, before any work, Trainer options that Lightning or graspal would refuse later."""
-    if options is None:
-        raise ConfigError("trainer: missing; expected the trainer group's options (trainer=default)")
+    """Refuse, before any work, Trainer options that Lightning or graspal would refuse later (the numbers
+    again, as graspal.app.trainer_numbers checks them, for a caller that checks the section alone)."""
+    check_trainer_numbers(options)
     make = trainer_factory(options, announce=False)
     arguments = inspect.signature(make.func.__init__).parameters
     for key in options:
@@ -81,16 +72,6 @@ def check_trainer(options: Mapping[str, Any] | None) -> None:
             raise ConfigError(f"trainer.{key}: set by graspal ({OWNED[key]})")
         if key != "_target_" and key not in arguments:
             raise ConfigError(f"trainer.{key}: not an argument of {options['_target_']}")
-    for key, value in options.items():
-        numbers = value if isinstance(value, (list, tuple)) else [value]
-        require(all(math.isfinite(v) for v in numbers if isinstance(v, float)), f"trainer.{key}", value,
-                "finite numbers")
-        require(all(abs(v) <= INT_MAX for v in numbers if isinstance(v, int)), f"trainer.{key}", value,
-                f"integers of at most {INT_MAX}")
-    epochs, steps = options.get("max_epochs"), options.get("log_every_n_steps", 50)
-    require(_count(epochs) and epochs <= MAX_EPOCHS, "trainer.max_epochs", epochs,
-            f"a positive number of epochs, at most {MAX_EPOCHS:,}")
-    require(_count(steps), "trainer.log_every_n_steps", steps, "a positive integer")
     try:
         with quiet_lightning():
             build_trainer(make, [], [], None)

@@ -144,9 +144,7 @@ class ActiveLearningByLearning:
     """ALBL (Hsu & Lin 2015, Alg. 1) over configured motivators, rewarded by its share of 000's ALC(Q_t)."""
 
     subset = True  # every arm scores U_s (module docstring)
-    Config = ALBLConfig
-
-    plugin_options = ("arms",)  # Config.arms holds plugin nodes: whoever builds ALBL builds them (graspal.app.schema)
+    Config = ALBLConfig  # its plugin_options: Config.arms holds plugin nodes, built by whoever builds ALBL
 
     def __init__(self, config: Config, arms: Mapping[str, Motivator]) -> None:
         self.config = config

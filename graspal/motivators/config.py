@@ -94,6 +94,7 @@ class ALBLConfig:
     """ALBL's options (graspal.motivators.albl): its arms, the Q_t it plays for, EXP4.P's floor, who advises."""
 
     may_be_infinite: ClassVar[tuple[str, ...]] = ("query_time",)  # graspal.app.schema.check_numbers: inf is Q_A
+    plugin_options: ClassVar[tuple[str, ...]] = ("arms",)  # arms holds plugin nodes (graspal.app.schema.build)
     arms: dict[str, Any] = option(
         {}, "name -> a motivator's plugin node (_target_ and its options); empty: ME, MEDO, MEIN, Hybrid "
         "(lookahead=head), Random")

@@ -61,7 +61,8 @@ class Query(Stage):
     Config = QueryConfig
 
     def check(self, cfg: DictConfig, settings: QueryConfig) -> None:
-        is_live(cfg, settings)
+        if settings.mode == "live":  # a live episode needs a live backend (the class is imported to see)
+            is_live(cfg, settings)
 
     def sections_for(self, cfg: DictConfig, settings: QueryConfig) -> tuple[str, ...]:
         """A pool-based episode never touches the robot: its results depend on neither backend nor controller."""

@@ -29,6 +29,7 @@ from graspal.core import artifacts
 from graspal.core.errors import require
 from graspal.core.samples import Samples
 from graspal.app.stage import Stage, StageContext
+from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.training.config import TrainConfig
 from graspal.core.trial import NOVEL_SPLITS
 
@@ -43,7 +44,10 @@ class Train(Stage):
     Config = TrainConfig
 
     def check(self, cfg: DictConfig, settings: TrainConfig) -> None:
-        from graspal.app.trainer_groups import build_callbacks, check_trainer  # Lightning: loaded when a run is planned
+        check_trainer_numbers(cfg.get("trainer"))
+
+    def check_libraries(self, cfg: DictConfig, settings: TrainConfig) -> None:
+        from graspal.app.trainer_groups import build_callbacks, check_trainer  # Lightning: loaded last in the plan
 
         check_trainer(cfg.get("trainer"))
         build_callbacks(cfg.get("callbacks"))
