@@ -118,6 +118,7 @@ HYDRA_REFUSALS = {  # arguments -> what the line names
     "a renamed option": (["train.epochs=3"], ["train.epochs: renamed trainer.max_epochs"]),
     "an unknown Trainer option": (["trainer.bogus=1"], ["trainer.bogus: unknown key", "+trainer.bogus=…"]),
     "a task_name out of outputs/": (["task_name=../up"], ["task_name='../up'", "inside outputs/"]),
+    "two of Hydra's modes": (["-m", "--cfg", "job"], ["--multirun and --cfg: one at a time"]),
 }
 
 

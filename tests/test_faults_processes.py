@@ -109,7 +109,8 @@ def running_workers(pid: int) -> list[int]:
     return found
 
 
-KILLED = ["+backend=pybullet", "stages=[collect]", "collect.trials=12", "collect.workers=2"]  # work for 3 runs
+SMALL_IMAGES = ["backend.camera.width=40", "backend.camera.height=30", "backend.frame_hz=2"]  # cheaper trials
+KILLED = ["+backend=pybullet", "stages=[collect]", "collect.trials=12", "collect.workers=2", *SMALL_IMAGES]  # 3 runs' work
 
 
 def start_collect(run: Path, cwd: Path) -> subprocess.Popen:

@@ -292,7 +292,8 @@ def test_a_broken_link_as_the_run_directory_is_refused_in_one_line(tmp_path: Pat
 
 def test_a_run_directory_deleted_during_collect_is_one_line_and_a_rerun_collects_again(tmp_path: Path) -> None:
     run = tmp_path / "run"
-    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=5", "collect.workers=1", f"hydra.run.dir={run}"]
+    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=5", "collect.workers=1", "backend.camera.width=40",
+            "backend.camera.height=30", "backend.frame_hz=2", f"hydra.run.dir={run}"]
     proc = start(*args, cwd=tmp_path)
     wait_for(lambda: (run / "collect" / "shard-0.mcap").is_file(), 120, "the first shard")
     shutil.rmtree(run)

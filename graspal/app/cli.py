@@ -25,7 +25,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from graspal.core.atomic import disk_error
 from graspal.app.config import config_error, root_config, store
-from graspal.core.errors import InputError
+from graspal.core.errors import ConfigError, InputError
 from graspal.app.help import groups_text, options_text, plugins_text, subcommands_text
 from graspal.app.job_dirs import check_job_dir, check_output_dirs, discard, write_record
 from graspal.app.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, plugin_options, stages
@@ -148,10 +148,22 @@ def _compose_and_run(argv: list[str]) -> None:
         raise config_error(err) from None
 
 
+MODES = {"-r": "--run", "-m": "--multirun", "-c": "--cfg", "-i": "--info", "-sc": "--shell-completion"}
+
+
+def check_modes(argv: list[str]) -> None:
+    """Hydra runs in one mode at a time; refuse two in one line (Hydra's own refusal is a traceback)."""
+    given = list(dict.fromkeys(MODES.get(arg, arg) for arg in argv if arg in {*MODES, *MODES.values()}))
+    if len(given) > 1:
+        raise ConfigError(f"{' and '.join(given)}: one at a time; Hydra runs in one of the modes"
+                          f" {', '.join(MODES.values())}")
+
+
 def main(argv: list[str]) -> None:
     """The Hydra app on the command line ``argv`` (``sys.argv[1:]``, which Hydra reads): a refused
     configuration is one line and exit 2."""
     try:
+        check_modes(argv)
         check_output_dirs(argv)
         _compose_and_run(argv)
     except InputError as err:  # Hydra's, or a sweep's job refused
