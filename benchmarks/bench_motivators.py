@@ -36,11 +36,11 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_query import cpu  # noqa: E402  (the CPU line of the query benchmark)
 
+from graspal.app.report.ct import write_ct  # noqa: E402
+from graspal.core.pool import Candidates  # noqa: E402
 from graspal.motivators import fast, fast_lookahead, reference  # noqa: E402
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
-from graspal.core.pool import Candidates  # noqa: E402
-from graspal.app.report.ct import write_ct  # noqa: E402
 
 Scorer = Callable[[ConvNet, QueryContext], torch.Tensor]
 

@@ -22,9 +22,9 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from graspal.core.pool import Pool
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.core.pool import Pool
 from graspal.query.update import TorchUpdate
 
 BATCH = 128  # B of 000 §IV-D, for inference and for training steps

@@ -35,13 +35,13 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_networks import matmul_gflops  # noqa: E402  (the same matmul rate as the network benchmark)
 
+from graspal.core.pool import Pool  # noqa: E402
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
-from graspal.core.pool import Pool  # noqa: E402
+from graspal.query.config import QueryConfig  # noqa: E402
 from graspal.query.lockstep import Lockstep  # noqa: E402
 from graspal.query.loop import choose  # noqa: E402
-from graspal.query.config import QueryConfig  # noqa: E402
 from graspal.query.update import TorchUpdate  # noqa: E402
 from graspal.training.predict import accuracy, probabilities  # noqa: E402
 from graspal.training.step import train_step  # noqa: E402

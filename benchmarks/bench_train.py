@@ -24,8 +24,8 @@ import numpy as np
 import torch
 from bench_networks import NETWORKS, batch, train_rate
 
-from graspal.networks.conv import ConvNet
 from graspal.core.samples import Samples
+from graspal.networks.conv import ConvNet
 from graspal.training.config import OptimizerConfig, TrainConfig
 from graspal.training.fit import fit
 

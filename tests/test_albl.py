@@ -25,13 +25,13 @@ from graspal.app import schema
 from graspal.core.artifacts import CURVE_COLUMNS as COLUMNS
 from graspal.core.artifacts import CurveRow, read_curve
 from graspal.core.errors import ConfigError
+from graspal.core.pool import Pool
 from graspal.motivators.albl import ActiveLearningByLearning, Rewards, iw_accuracy
 from graspal.motivators.bandit import Exp4
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.config import ALBLConfig, ImplementedConfig
 from graspal.motivators.entropy import MaxEntropy
 from graspal.motivators.random import Random
-from graspal.core.pool import Pool
 from graspal.query.loop import run_episode
 
 ME = {"_target_": "graspal.motivators.entropy.MaxEntropy"}

@@ -13,8 +13,8 @@ from graspal.control.compress import Compress
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.control.relabel import relabel, relabel_trace
-from graspal.recording import ShardWriter, read_trials
 from graspal.core.trial import ControllerState, Trace
+from graspal.recording import ShardWriter, read_trials
 
 C, Q, T, U = (ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.TRANSIENT,
               ControllerState.UNDEFINED)

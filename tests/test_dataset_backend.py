@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 from test_recording import CONFIG, assert_same_trial, foreign_shard, synthetic_trial
 
+from graspal.app.schema import build
 from graspal.backends.base import RecordedBackend
 from graspal.backends.dataset import DatasetBackend
 from graspal.core.errors import ConfigError
 from graspal.recording import ShardError, ShardWriter
-from graspal.app.schema import build
 
 TARGET = "graspal.backends.dataset.DatasetBackend"
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 from conftest import SMALL_TRAIN, STAGES, compose_run, run_graspal
 
-from graspal.core import artifacts
 from graspal.app.orchestrator import run_pipeline
-from graspal.training.checkpoint import network_from_checkpoint
+from graspal.core import artifacts
 from graspal.evaluation.significance import wilson
+from graspal.training.checkpoint import network_from_checkpoint
 from graspal.training.predict import predict_trials
 
 

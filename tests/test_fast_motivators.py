@@ -18,6 +18,7 @@ from torch import nn
 
 from graspal.app import schema
 from graspal.core.errors import ConfigError
+from graspal.core.pool import Candidates
 from graspal.motivators import fast, fast_lookahead, first_step, reference
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.common import predict
@@ -26,7 +27,6 @@ from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.core.pool import Candidates
 from graspal.training.step import optimizer, train_step
 
 # Scores are entropies in nats computed in float32; the fast scorers sum in other orders (one GEMM over

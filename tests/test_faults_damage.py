@@ -18,11 +18,11 @@ from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import GRASPAL, copy_run, one_line, refused
 from test_faults_processes import in_namespace
 
-from graspal.core import artifacts
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
-from graspal.query.state import STATE, load_batch, load_state, read_state, save_batch
 from graspal.app.report.runs import load_sweep
+from graspal.core import artifacts
+from graspal.query.state import STATE, load_batch, load_state, read_state, save_batch
 from graspal.training.checkpoint import FORMAT, load_checkpoint, network_from_checkpoint
 
 LABEL = ["+backend=pybullet", "stages=[label]", "label.train_frames=6"]

@@ -20,11 +20,11 @@ import torch
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
 from fault_helpers import label_copy, one_line, refused, replace_array, started_run
 
-from graspal.core import artifacts
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
-from graspal.recording import read_trials
 from graspal.app.report.runs import load_sweep
+from graspal.core import artifacts
+from graspal.recording import read_trials
 from graspal.training.checkpoint import load_weights, network_from_checkpoint
 from graspal.training.trainer import AtomicCheckpointIO
 

@@ -19,18 +19,18 @@ from fault_helpers import label_copy, one_line, refused, replace_array
 
 from graspal.app import schema
 
-from graspal.core import artifacts
 from graspal.app.api import motivator_named
 from graspal.app.cli import STAGES
-from graspal.networks.config import ProbeConfig
-from graspal.networks.conv import ConvNet
+from graspal.app.commands.report import main as report_main
 from graspal.app.orchestrator import run_pipeline
 from graspal.app.plugins import plugin_options
+from graspal.core import artifacts
 from graspal.core.pool import Pool
 from graspal.motivators.base import QueryContext, UpdateRule
+from graspal.networks.config import ProbeConfig
+from graspal.networks.conv import ConvNet
 from graspal.query.loop import choose
 from graspal.query.update import TorchUpdate
-from graspal.app.commands.report import main as report_main
 
 HUGE = str(10**22)
 

@@ -28,11 +28,11 @@ from fault_helpers import (
 )
 from test_pybullet_backend import fingerprint
 
-from graspal.core import artifacts
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
-from graspal.recording import read_trials, scan
 from graspal.app.rundir import LOCK
+from graspal.core import artifacts
+from graspal.recording import read_trials, scan
 
 COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=4", "collect.workers=2"]
 QUERY = ["stages=[query]", *SMALL_QUERY, "query.budget=30"]  # long enough to be met by a second process

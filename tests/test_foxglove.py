@@ -26,10 +26,10 @@ from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.catalog import CATALOG
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
+from graspal.core.trial import Trial
 from graspal.recording import FOXGLOVE_LAYOUT, LAYOUT_NAME, SLOT_NS, ShardWriter, layout, read_trials
 from graspal.recording.scene3d import pose_of, rotation
 from graspal.robot.model import HAND_LINK, URDF
-from graspal.core.trial import Trial
 
 
 

@@ -11,18 +11,18 @@ import pytest
 import torch
 from conftest import STAGES, compose_run
 
-from graspal.core import artifacts
+from graspal.app.orchestrator import run_pipeline
+from graspal.app.schema import build
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.config import CameraConfig
 from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.goals import mirrored_goal
+from graspal.core import artifacts
 from graspal.core.errors import ConfigError, InputError
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
 from graspal.networks.probes import GoalProbes, camera_mismatch
-from graspal.app.orchestrator import run_pipeline
 from graspal.robot.model import URDF, paddle_extents
-from graspal.app.schema import build
 from graspal.training.checkpoint import recorded_config
 
 BOX_X = 0.34  # the lone box's centre (x, 0); the box is 0.24 × 0.20 × 0.36 m

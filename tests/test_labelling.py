@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from test_recording import synthetic_trial
 
-from graspal.recording.labelling import build_dataset, select_frames
-from graspal.recording import ShardWriter, read_trials
 from graspal.core.samples import Samples
 from graspal.core.trial import PREGRASP, ControllerState
+from graspal.recording import ShardWriter, read_trials
+from graspal.recording.labelling import build_dataset, select_frames
 
 C, Q, U = ControllerState.CONVERGED, ControllerState.QUIESCENT, ControllerState.UNDEFINED
 FRAMES = {"train": 3, "test": 2}

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 
 import pybullet as p
+from graspal.core.trial import Goal
 from graspal.diagnostics.features import GEOMETRY, Features, paddle_overlap, yaw_of
 from graspal.diagnostics.geometry_baseline import geometry_baseline
 from graspal.diagnostics.overlap import outcome_by_overlap, whole_paddle_by_target
 from graspal.robot.model import HAND_LINK, HANDS, URDF, paddle_extents
-from graspal.core.trial import Goal
 from conftest import run_graspal
 
 

@@ -17,6 +17,7 @@ from episode_process import kill_after, launch
 from graspal.app import schema
 from graspal.core.artifacts import CurveRow, read_curve
 from graspal.core.errors import ConfigError
+from graspal.core.samples import Samples
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
@@ -26,7 +27,6 @@ from graspal.networks.stacked import StackedConvNet
 from graspal.query.config import QueryConfig
 from graspal.query.lockstep import run_lockstep
 from graspal.query.loop import run_episode
-from graspal.core.samples import Samples
 from graspal.training.step import Diverged
 
 H, W = 48, 64  # the smallest images conv3's stack takes, near enough

@@ -18,10 +18,10 @@ from conftest import SMALL_QUERY, STAGES, compose_run, run_graspal
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 from tensorboard.plugins.hparams.plugin_data_pb2 import HParamsPluginData
 
-from graspal.core import artifacts
-from graspal.core.errors import ConfigError
 from graspal.app.orchestrator import make_fabric, run_pipeline
 from graspal.app.trainer_groups import check_trainer, trainer_factory
+from graspal.core import artifacts
+from graspal.core.errors import ConfigError
 from graspal.training.trainer import build_trainer
 
 SMALL = ["network=conv1", "train.batch_size=32", *SMALL_QUERY]

@@ -17,12 +17,12 @@ from torch import nn
 
 from graspal.app import schema
 from graspal.core.errors import ConfigError
+from graspal.core.pool import Candidates
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.motivators.common import entropy
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
-from graspal.core.pool import Candidates
 
 INPUTS = 9  # u = [mean z, g (7), s]
 

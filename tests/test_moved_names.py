@@ -27,11 +27,11 @@ try:
 except DeprecationWarning as warning:
     print(warning)
 warnings.simplefilter("ignore", DeprecationWarning)
-from graspal.options import option
-import graspal.core.options
-import graspal.stages.collect, graspal.app.stages.collect
 from graspal import robot_model
+import graspal.core.options
+from graspal.options import option
 import graspal.robot.model
+import graspal.stages.collect, graspal.app.stages.collect
 print(option is graspal.core.options.option, graspal.stages.collect is graspal.app.stages.collect,
       robot_model is graspal.robot.model, graspal.stages.collect.__name__)
 """

@@ -9,9 +9,9 @@ import torch
 from omegaconf import OmegaConf
 from torch import nn
 
+from graspal.app.schema import build
 from graspal.core.errors import ConfigError
 from graspal.networks.conv import ConvNet
-from graspal.app.schema import build
 
 # (C, H, W) after each conv layer on 120×160 (001 prints W×H×C: 38×29×16 — see conv.py — and 18×13×32).
 PAPER_SHAPES = {

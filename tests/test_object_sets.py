@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from graspal.app.stages.collect import trial_split
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.catalog import CATALOG, TARGETS
 from graspal.backends.pybullet.config import SceneConfig
@@ -13,7 +14,6 @@ from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.goals import mirrored_goal
 from graspal.control.programs import Grasp
 from graspal.core.errors import ConfigError
-from graspal.app.stages.collect import trial_split
 from graspal.core.trial import NOVEL_SPLITS, SPLITS
 
 

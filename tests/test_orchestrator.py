@@ -11,13 +11,13 @@ from typing import Any
 import pytest
 import torch
 
-from graspal.core.errors import InputError
 from graspal.app.orchestrator import BackendMissing, run_pipeline
 from graspal.app.plugins import pipeline_order
-from graspal.core.errors import ConfigError
 from graspal.app.stage import Stage, StageContext
 from graspal.app.stages.collect import CollectConfig
 from graspal.app.stages.label import LabelConfig
+from graspal.core.errors import InputError
+from graspal.core.errors import ConfigError
 from graspal.query.config import QueryConfig
 
 

@@ -16,11 +16,11 @@ from conftest import SMALL_QUERY, SMALL_TRAIN, STAGES, compose_run, run_graspal
 
 from graspal.app import schema
 
-from graspal.core import artifacts
 from graspal.app.orchestrator import run_pipeline
+from graspal.app.trainer_groups import GRASPAL_CHOSEN
+from graspal.core import artifacts
 from graspal.core.errors import InputError
 from graspal.query.sources import LIVE_TRIALS
-from graspal.app.trainer_groups import GRASPAL_CHOSEN
 from graspal.recording import read_trials, scan
 from graspal.training.predict import predict_trials
 

@@ -9,8 +9,8 @@ import pytest
 
 from graspal.backends.base import LiveBackend
 from graspal.backends.pybullet.backend import PybulletBackend
-from graspal.backends.pybullet.config import RobotConfig
 from graspal.backends.pybullet.catalog import CATALOG, TARGETS
+from graspal.backends.pybullet.config import RobotConfig
 from graspal.backends.pybullet.objects import CAUSES, DISTRACTORS, NEAR, TRAINING, ObjectSpec
 from graspal.backends.pybullet.scene import Placement, SceneSampler
 from graspal.control.compress import Compress

@@ -16,21 +16,21 @@ from episode_process import kill_after, launch
 from test_motivators import TinyNetwork
 
 from graspal.app import schema
-from graspal.core.artifacts import CURVE_COLUMNS, CurveRow, read_curve
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
+from graspal.core.artifacts import CURVE_COLUMNS, CurveRow, read_curve
 from graspal.core.errors import ConfigError
+from graspal.core.pool import Pool
+from graspal.core.samples import Samples
 from graspal.motivators.base import QueryContext
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.random import Random
 from graspal.networks.conv import ConvNet
-from graspal.core.pool import Pool
 from graspal.query.config import QueryConfig
 from graspal.query.loop import run_episode
 from graspal.query.sources import LiveSource
 from graspal.query.update import TorchUpdate
-from graspal.core.samples import Samples
 
 SMALL = QueryConfig(budget=16, subset_size=8, evaluation_size=6, batch_size=4, lr=0.05, initial_steps=5, steps=2,
                     minibatch=8)

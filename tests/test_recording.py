@@ -21,10 +21,10 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 from mcap_protobuf.decoder import DecoderFactory
 
+from graspal.core.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
 from graspal.recording import FORMAT_VERSION, SLOT_NS, ShardError, ShardWriter, read_header, read_trials, scan
 from graspal.recording.scene3d import quaternion, rotation
 from graspal.recording.writer import WRITER
-from graspal.core.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
 
 H, W = 120, 160
 CONFIG = "backend:\n  _target_: graspal.backends.pybullet.PybulletBackend\nseed: 7\n"

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspal.core import artifacts
-from graspal.core.artifacts import CurveRow, ObjectRow
 from graspal.app.report import expand_multirun, load_sweep, write_report
 from graspal.app.rundir import RunDir, StageRecord
+from graspal.core import artifacts
+from graspal.core.artifacts import CurveRow, ObjectRow
 
 BUDGET = 12
 # (motivator option, seed, base accuracy, selection_s, update_s) of the query sweep's episodes

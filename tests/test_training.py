@@ -20,15 +20,15 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from graspal.core import artifacts
-from graspal.networks.conv import ConvNet
 from graspal.app.orchestrator import StageContext, make_fabric
-from graspal.core.pool import Pool
 from graspal.app.rundir import RunDir
-from graspal.core.samples import Samples
-from graspal.core.errors import ConfigError
 from graspal.app.schema import to_schema
 from graspal.app.stages.train import Train
+from graspal.core import artifacts
+from graspal.core.errors import ConfigError
+from graspal.core.pool import Pool
+from graspal.core.samples import Samples
+from graspal.networks.conv import ConvNet
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint
 from graspal.training.config import OptimizerConfig, TrainConfig
 from graspal.training.data import split_by_trial, subsample_frames

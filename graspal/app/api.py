@@ -27,17 +27,17 @@ import torch
 from torch import nn
 from torch.utils.data import Dataset, TensorDataset
 
+from graspal.app.plugins import plugin_options
+from graspal.app.schema import build, option_node
 from graspal.core.errors import ConfigError, require
+from graspal.core.pool import Candidates
 from graspal.motivators.albl import ActiveLearningByLearning
 from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.motivators.entropy import InputNoise, MCDropout
 from graspal.motivators.expected_error import ExpectedError, Hybrid
 from graspal.motivators.predictions import HEURISTICS, ON_NETWORKS, OnProbabilities
 from graspal.networks.base import kept_mode
-from graspal.app.plugins import plugin_options
-from graspal.core.pool import Candidates
 from graspal.query.config import QueryConfig
-from graspal.app.schema import build, option_node
 
 GROUP = "motivator"  # the config group whose names ``motivator=`` takes ("me", "medo", …, a plugin's own)
 DROPOUT = (nn.Dropout, nn.Dropout1d, nn.Dropout2d, nn.Dropout3d, nn.AlphaDropout, nn.FeatureAlphaDropout)

@@ -16,8 +16,8 @@ from graspal.control.programs import Grasp
 from graspal.control.reach import Reach
 from graspal.motivators.config import (ALBLConfig, ImplementedConfig, InputNoiseConfig, LookaheadConfig,
                                        MCDropoutConfig, default_arms)
-from graspal.networks.config import ConvNetConfig, ProbeConfig
 from graspal.core.options import PluginOption
+from graspal.networks.config import ConvNetConfig, ProbeConfig
 
 MOTIVATORS = "graspal.motivators"
 CONV_NET = "graspal.networks.conv.ConvNet"

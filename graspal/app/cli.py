@@ -23,13 +23,13 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from graspal.core.atomic import disk_error
 from graspal.app.config import config_error, root_config, store
-from graspal.core.errors import ConfigError, InputError
 from graspal.app.help import groups_text, options_text, plugins_text, subcommands_text
 from graspal.app.job_dirs import check_job_dir, check_output_dirs, discard, write_record
 from graspal.app.plugins import PLUGIN_GROUPS, PRIMARY_CONFIG, plugin_options, stages
 from graspal.app.schema import store_options
+from graspal.core.atomic import disk_error
+from graspal.core.errors import ConfigError, InputError
 from graspal.core.signals import Interrupted, raise_interrupted
 
 STAGES = stages()  # graspal's and third parties', in pipeline order

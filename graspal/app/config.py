@@ -27,11 +27,11 @@ from omegaconf import DictConfig
 from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from graspal.app import schema
-from graspal.core.errors import ConfigError
-from graspal.core.options import option
 from graspal.app.plugins import PLUGIN_GROUPS
 from graspal.app.plugins import stages as registered_stages
 from graspal.app.stage import Stage
+from graspal.core.errors import ConfigError
+from graspal.core.options import option
 
 RENAMED = {  # an option's earlier name -> its name now
     "train.epochs": "trainer.max_epochs",

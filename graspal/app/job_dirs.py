@@ -20,9 +20,9 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from graspal.app.rundir import LOCK, RunDir, RunLocked, check_dir
 from graspal.core import atomic
 from graspal.core.errors import ConfigError
-from graspal.app.rundir import LOCK, RunDir, RunLocked, check_dir
 
 OUTPUT_DIRS = ("hydra.run.dir", "hydra.sweep.dir")  # Hydra creates them before graspal's code runs
 NAMES = {  # names that become part of a path, and the folder each must stay inside

@@ -20,9 +20,9 @@ from lightning.pytorch.loggers import CSVLogger as LightningCSVLogger
 from lightning.pytorch.loggers import Logger
 from lightning.pytorch.loggers.csv_logs import ExperimentWriter
 
-from graspal.core.errors import ConfigError
 from graspal.app.rundir import paths_inside
 from graspal.app.targets import checked_class
+from graspal.core.errors import ConfigError
 
 log = logging.getLogger(__name__)
 

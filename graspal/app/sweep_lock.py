@@ -12,8 +12,8 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from graspal.core.errors import InputError
 from graspal.app.rundir import RunDir
+from graspal.core.errors import InputError
 
 
 class SweepLock(Callback):

@@ -15,10 +15,10 @@ from hydra.utils import instantiate
 from lightning.fabric.utilities.exceptions import MisconfigurationException
 from omegaconf import DictConfig, OmegaConf
 
-from graspal.core.errors import ConfigError
 from graspal.app.rundir import paths_inside
 from graspal.app.targets import checked_class
 from graspal.app.trainer_numbers import check_trainer_numbers
+from graspal.core.errors import ConfigError
 from graspal.training.trainer import OWNED, TrainerFactory, build_trainer
 
 log = logging.getLogger(__name__)

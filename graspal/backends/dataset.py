@@ -9,8 +9,8 @@ from typing import Iterator
 
 from graspal.core.errors import ConfigError, require
 from graspal.core.options import option
-from graspal.recording import read_header, read_trials
 from graspal.core.trial import Trial
+from graspal.recording import read_header, read_trials
 
 
 def _natural(path: Path) -> list[str | int]:

@@ -14,9 +14,9 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from graspal.core.trial import Goal, Trial
 from graspal.recording.labelling import target_name
 from graspal.robot.model import paddle_extents
-from graspal.core.trial import Goal, Trial
 
 Extents = Callable[[str], tuple[float, float, float] | None]  # an object's upright (x, y, z) extents, m
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspal.diagnostics.features import Features
 from graspal.core.errors import InputError
+from graspal.diagnostics.features import Features
 
 
 @dataclass(frozen=True)

@@ -56,12 +56,12 @@ from typing import Any, Mapping
 
 import torch
 
+from graspal.core.pool import Candidates
 from graspal.motivators.bandit import Exp4
 from graspal.motivators.base import Motivator, QueryContext
 from graspal.motivators.common import predict
 from graspal.motivators.config import ALBLConfig, FLOOR
 from graspal.networks.base import GraspNetwork
-from graspal.core.pool import Candidates
 
 
 def _clock(device: torch.device) -> float:

@@ -7,8 +7,8 @@ from typing import Protocol
 
 import torch
 
-from graspal.networks.base import GraspNetwork
 from graspal.core.pool import Candidates
+from graspal.networks.base import GraspNetwork
 
 
 @dataclass(frozen=True)

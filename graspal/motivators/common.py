@@ -13,10 +13,10 @@ from typing import Any, Callable, ClassVar, Mapping
 import torch
 
 from graspal.core.errors import require
+from graspal.core.pool import Candidates
 from graspal.motivators.base import QueryContext
 from graspal.motivators.config import ImplementedConfig
 from graspal.networks.base import GraspNetwork, kept_mode
-from graspal.core.pool import Candidates
 
 Scorer = Callable[..., torch.Tensor]  # (network, context, **options) -> (len(candidates),) scores
 

@@ -16,12 +16,12 @@ from collections.abc import Callable, Sequence
 
 import torch
 
+from graspal.core.pool import Candidates
+from graspal.core.trial import GOAL_SIZE
 from graspal.motivators import reference
 from graspal.motivators.base import QueryContext
 from graspal.motivators.common import entropy, require_dropout
 from graspal.networks.base import GraspNetwork, kept_mode, offers_head_split
-from graspal.core.pool import Candidates
-from graspal.core.trial import GOAL_SIZE
 
 Head = Callable[..., torch.Tensor]  # network.head (features, g, s) or network.readout (h,), with generator=
 

@@ -21,11 +21,11 @@ import copy
 
 import torch
 
+from graspal.core.trial import GOAL_SIZE
 from graspal.motivators.base import QueryContext
 from graspal.motivators.common import entropy, forward, predict, require_dropout
 from graspal.networks.base import GraspNetwork, kept_mode
 from graspal.training.step import optimizer, train_step
-from graspal.core.trial import GOAL_SIZE
 
 
 def uniform(network: GraspNetwork, context: QueryContext) -> torch.Tensor:

@@ -34,10 +34,10 @@ from torch import nn
 from torch.nn import functional as F
 from torch.nn.utils import skip_init
 
+from graspal.core.trial import GOAL_SIZE
 from graspal.networks.config import CONV_STACK, ConvNetConfig, trunk_shapes
 from graspal.networks.layers import dropout, normalise_depth
 from graspal.networks.probes import GoalProbes, depth_map, depth_map_size
-from graspal.core.trial import GOAL_SIZE
 
 class ConvNet(nn.Module):
     """f_γ(z, g, s) → logits of P(γ | x): 001's conv trunk on depth, 000's goals and head angle after it."""

@@ -28,9 +28,9 @@ from torch import nn
 from torch.nn import functional as F
 
 from graspal.core.errors import InputError
+from graspal.core.trial import Camera
 from graspal.networks.config import ProbeConfig
 from graspal.robot.model import LINK_R_OPTICAL
-from graspal.core.trial import Camera
 
 CLIP = 3.0  # a probe's value is clipped to ±CLIP units of ``scale``
 POOL = 2  # the depth map the probes sample is the image averaged over POOL×POOL pixels

@@ -29,15 +29,15 @@ import numpy as np
 import torch
 
 from graspal.core.artifacts import CurveRow, write_curve
+from graspal.core.pool import Pool
+from graspal.core.samples import Samples
 from graspal.motivators.base import Motivator, QueryContext, UpdateRule
 from graspal.networks.base import GraspNetwork
-from graspal.core.pool import Pool
 from graspal.query.config import QueryConfig
 from graspal.query.initial import initial_labelled
 from graspal.query.sources import PoolSource, Source
 from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update
-from graspal.core.samples import Samples
 from graspal.training.predict import accuracy
 from graspal.training.step import Diverged
 

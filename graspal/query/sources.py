@@ -21,10 +21,10 @@ from graspal.control.base import Controller
 
 from graspal.core.errors import require
 from graspal.core.pool import Candidates, Pool
-from graspal.query.config import QueryConfig
-from graspal.recording import ShardWriter
 from graspal.core.samples import Samples
 from graspal.core.trial import Goal, trial_seed
+from graspal.query.config import QueryConfig
+from graspal.recording import ShardWriter
 
 
 class Source(Protocol):

@@ -14,8 +14,8 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from graspal.networks.base import GraspNetwork
 from graspal.core.pool import Pool
+from graspal.networks.base import GraspNetwork
 from graspal.training.step import optimizer, require_finite_weights, train_step
 
 

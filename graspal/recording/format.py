@@ -39,9 +39,9 @@ from foxglove_schemas_protobuf.RawImage_pb2 import RawImage
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap_protobuf.schema import build_file_descriptor_set
 
+from graspal.core.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 from graspal.recording.scene3d import frame_transforms, pose_of, scene_update, stamp
 from graspal.robot.model import CAMERA_FRAME, TORSO_FRAME
-from graspal.core.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial, label
 
 FORMAT_VERSION = 3  # bump on any change a reader of the version before would misread
 READABLE_VERSIONS = (1, 2, 3)  # format versions this reader understands

@@ -20,6 +20,7 @@ from mcap.writer import MCAP0_MAGIC
 from zstandard import ZstdError
 
 from graspal.core.errors import InputError
+from graspal.core.trial import Trial
 from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     METADATA_NAME,
@@ -30,7 +31,6 @@ from graspal.recording.format import (
     decode_trial,
     trial_id_of,
 )
-from graspal.core.trial import Trial
 
 log = logging.getLogger(__name__)
 PLANNED = "planned_trials"  # metadata: how many trials the collect stage planned for the shard

@@ -27,8 +27,8 @@ from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
-from graspal.robot.model import TORSO_FRAME, WORLD_FRAME
 from graspal.core.trial import Goal, SceneObject
+from graspal.robot.model import TORSO_FRAME, WORLD_FRAME
 
 GOAL_DIAMETER = 0.04  # m, the spheres marking the goal's hand references
 COLORS = {

@@ -12,6 +12,7 @@ from typing import Mapping
 from mcap.writer import CompressionType, Writer
 
 from graspal.core import atomic
+from graspal.core.trial import Trial
 from graspal.recording.format import (
     CONFIG_ATTACHMENT,
     FORMAT_VERSION,
@@ -24,7 +25,6 @@ from graspal.recording.format import (
     upgrade,
 )
 from graspal.recording.reader import ShardReader
-from graspal.core.trial import Trial
 
 log = logging.getLogger(__name__)
 WRITER = f"graspal {version('graspal')}"  # the installed distribution's version

@@ -10,9 +10,9 @@ from typing import Mapping
 import numpy as np
 
 from graspal.core.artifacts import OBJECT_TABLES, ObjectRow, write_novel_objects as write_table, write_text
+from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.significance import wilson
 from graspal.training.predict import TrialPredictions
-from graspal.core.trial import SPLIT_NAMES
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from torch import nn
 
 from graspal.core import artifacts
 from graspal.core.errors import InputError
-from graspal.networks.probes import camera_mismatch
 from graspal.core.samples import Samples
+from graspal.networks.probes import camera_mismatch
 
 ROWS = 256  # samples the check looks at, evenly spread over the set
 SPAN = 0.25  # depth's 1st–99th percentile should cover at least a quarter of [0, 1]

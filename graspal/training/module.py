@@ -11,8 +11,8 @@ from torch import nn
 
 from graspal.training.checkpoint import FORMAT
 from graspal.training.config import OptimizerConfig
-from graspal.training.step import Diverged, build_optimizer
 from graspal.training.data import DROPOUT, MIRROR, derive_seed
+from graspal.training.step import Diverged, build_optimizer
 
 
 def balance_weights(y: torch.Tensor) -> torch.Tensor:

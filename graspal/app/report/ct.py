@@ -14,10 +14,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from graspal.app.report.runs import QueryRun
 from graspal.core import artifacts
 from graspal.core.artifacts import Artifact, ArtifactError, csv_count, csv_number, csv_rows
 from graspal.core.errors import InputError
-from graspal.app.report.runs import QueryRun
 
 COLUMNS = ("motivator", "reference_s", "fast_s", "reference_repeats", "fast_repeats", "subset", "evaluation",
            "batch", "passes", "samples", "height", "width", "dropout", "threads", "cpu", "torch")

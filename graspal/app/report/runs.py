@@ -15,11 +15,11 @@ from typing import Sequence
 
 import numpy as np
 
+from graspal.app.rundir import RunDir, StageRecord
 from graspal.core import artifacts
 from graspal.core.artifacts import CURVE, METRICS, NOVEL_OBJECTS, OBJECT_TABLES, ArtifactError, ObjectRow
 from graspal.core.errors import InputError
 from graspal.evaluation.curves import SECONDS, LearningCurve
-from graspal.app.rundir import RunDir, StageRecord
 
 ARM = "arm"  # curve.csv's note of ALBL (graspal.motivators.albl): the arm that chose each query's x*
 

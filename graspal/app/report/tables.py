@@ -11,10 +11,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from graspal.app.report.document import Table
 from graspal.core.artifacts import ObjectRow
 from graspal.evaluation.significance import RandomizationResult, wilson
 from graspal.evaluation.sweep import SettingResult, mean_std
-from graspal.app.report.document import Table
 
 
 @dataclass

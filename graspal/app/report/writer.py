@@ -11,18 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
-from graspal.core import atomic
-from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
-from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
-from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
-from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
 from graspal.app.report import figures
 from graspal.app.report.ct import MeasuredCT, read_ct
 from graspal.app.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.app.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
 from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, ranking, table1, table2
 from graspal.app.rundir import RunDir
+from graspal.core import atomic
 from graspal.core.trial import SPLIT_NAMES
+from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
+from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
+from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
+from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
 
 # 000's motivators in its tables' order, with its abbreviations; other motivators follow, by name.
 PAPER_LABELS = {"me": "ME", "medo": "MEDO", "mein": "MEIN", "ee": "EE", "hybrid": "H", "random": "R"}

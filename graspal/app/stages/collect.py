@@ -27,12 +27,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspal.app import schema
 
-from graspal.core import artifacts
+from graspal.app.stage import Stage, StageContext
 from graspal.backends.base import LiveBackend, RecordedBackend
+from graspal.core import artifacts
+from graspal.core.errors import ConfigError, require
 from graspal.core.options import option
 from graspal.core.progress import progress
-from graspal.core.errors import ConfigError, require
-from graspal.app.stage import Stage, StageContext
 from graspal.core.trial import NOVEL_SPLITS, trial_seed
 
 log = logging.getLogger(__name__)

@@ -12,15 +12,15 @@ from typing import Any
 
 import numpy as np
 
-from graspal.core import artifacts
-from graspal.control.relabel import relabel
-from graspal.core.errors import InputError
-from graspal.recording.labelling import Dataset, build_dataset
-from graspal.core.options import option
-from graspal.recording import read_trials
-from graspal.core.errors import require
 from graspal.app.stage import Stage, StageContext
+from graspal.control.relabel import relabel
+from graspal.core import artifacts
+from graspal.core.errors import InputError
+from graspal.core.errors import require
+from graspal.core.options import option
 from graspal.core.trial import NOVEL_SPLITS, SPLIT_NAMES, Camera, Trial
+from graspal.recording import read_trials
+from graspal.recording.labelling import Dataset, build_dataset
 
 
 @dataclass

@@ -13,14 +13,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspal.app import schema
 
+from graspal.app.stage import Stage, StageContext
 from graspal.core import artifacts, atomic
 from graspal.core.artifacts import CurveRow
 from graspal.core.errors import require
 from graspal.core.progress import progress, show
-from graspal.query.config import QueryConfig
 from graspal.core.samples import Samples
-from graspal.app.stage import Stage, StageContext
 from graspal.core.trial import NOVEL_SPLITS
+from graspal.query.config import QueryConfig
 
 CURVE_LOGGED = ("accuracy", "labelled", "selection_s", "robot_s", "update_s")  # curve.csv columns the loggers get
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from graspal.evaluation.significance import TESTS
+from graspal.app.stage import Stage, StageContext
 from graspal.core.errors import require
 from graspal.core.options import option
-from graspal.app.stage import Stage, StageContext
+from graspal.evaluation.significance import TESTS
 
 
 @dataclass

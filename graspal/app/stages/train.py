@@ -25,13 +25,13 @@ from omegaconf import DictConfig
 
 import numpy as np
 
+from graspal.app.stage import Stage, StageContext
+from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.core import artifacts
 from graspal.core.errors import require
 from graspal.core.samples import Samples
-from graspal.app.stage import Stage, StageContext
-from graspal.app.trainer_numbers import check_trainer_numbers
-from graspal.training.config import TrainConfig
 from graspal.core.trial import NOVEL_SPLITS
+from graspal.training.config import TrainConfig
 
 
 class Train(Stage):

@@ -19,8 +19,8 @@ import numpy as np
 from graspal.backends.base import Observation, Scene
 from graspal.backends.pybullet.bullet import BulletClient, connect, p
 from graspal.backends.pybullet.camera import DepthCamera
-from graspal.backends.pybullet.config import PybulletConfig
 from graspal.backends.pybullet.catalog import CATALOG
+from graspal.backends.pybullet.config import PybulletConfig
 from graspal.backends.pybullet.robot import COLLIDE, PybulletRobot
 from graspal.backends.pybullet.scene import Placement, SceneObjects, SceneSampler
 from graspal.control.base import Controller

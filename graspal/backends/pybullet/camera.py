@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 
-from graspal.robot import model as robot_model
 from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.config import CameraConfig
 from graspal.core.trial import Camera
+from graspal.robot import model as robot_model
 
 LINK_R_OPTICAL = np.array(robot_model.LINK_R_OPTICAL)  # the optical (OpenCV) axes in the camera link's
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from graspal.backends.pybullet.bullet import BulletClient, p
 from graspal.backends.pybullet.catalog import CATALOG
-from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.config import SceneConfig
+from graspal.backends.pybullet.objects import DATA, ObjectSpec, mesh_bounds
 from graspal.backends.pybullet.robot import COLLIDE
 from graspal.core.trial import SceneObject
 

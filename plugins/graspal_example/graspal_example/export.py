@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from graspal.app.stage import Stage, StageContext
 from graspal.core.artifacts import read_samples
 from graspal.core.errors import require
 from graspal.core.options import option
-from graspal.app.stage import Stage, StageContext
 
 GOAL = ("x_left", "y_left", "z_left", "x_right", "y_right", "z_right", "force")
 COLUMNS = ("split", "trial", "time_s", "target", *GOAL, "head", "gamma")

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import torch
 
-from graspal_example.options import LeastMarginConfig
 from graspal.motivators.base import QueryContext
 from graspal.networks.base import GraspNetwork
+from graspal_example.options import LeastMarginConfig
 
 
 class LeastMargin:

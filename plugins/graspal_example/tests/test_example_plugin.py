@@ -8,10 +8,10 @@ import torch
 from graspal_example.margin import LeastMargin
 from graspal_example.pooled_mlp import PooledMLP
 
-from graspal.core.errors import ConfigError
-from graspal.motivators.base import QueryContext, UpdateRule
-from graspal.core.pool import Candidates
 from graspal.app.schema import build
+from graspal.core.errors import ConfigError
+from graspal.core.pool import Candidates
+from graspal.motivators.base import QueryContext, UpdateRule
 
 
 class Fixed(torch.nn.Module):

@@ -27,8 +27,8 @@ import sys
 
 from omegaconf import OmegaConf
 
-from graspal.core.errors import InputError
 from graspal.app.schema import to_schema
+from graspal.core.errors import InputError
 from graspal_ros.driver_config import DriverConfig
 
 

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from graspal.robot.model import CAMERA_FRAME, HEAD_FRAME, hand_frame
 from graspal.core.trial import Camera
+from graspal.robot.model import CAMERA_FRAME, HEAD_FRAME, hand_frame
 from graspal_ros import codec, ros
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH, RobotConfig
 from graspal_ros.errors import RosBridgeError

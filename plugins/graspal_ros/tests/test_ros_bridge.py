@@ -15,11 +15,11 @@ from graspal_ros.backend import RosBackend
 from graspal_ros.errors import RosBridgeError
 from graspal_ros.launch import DriverProcess, Roscore, ros_missing
 
+from graspal.app.schema import build
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
-from graspal.robot.model import URDF
-from graspal.app.schema import build
 from graspal.core.trial import ControllerState
+from graspal.robot.model import URDF
 
 MISSING = ros_missing()
 pytestmark = [pytest.mark.ros, pytest.mark.skipif(bool(MISSING), reason=f"needs ROS 1: {MISSING}"),

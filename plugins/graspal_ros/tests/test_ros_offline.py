@@ -17,11 +17,11 @@ from graspal_ros.kinematics import BODY_R_OPTICAL, Kinematics
 from pybullet_utils.bullet_client import BulletClient
 
 from graspal.app import schema
+from graspal.app.plugins import plugin_options
+from graspal.app.schema import build, check, option_node
 from graspal.backends.pybullet.camera import LINK_R_OPTICAL
 from graspal.core.errors import ConfigError
-from graspal.app.plugins import plugin_options
 from graspal.robot.model import ARM_JOINTS, HAND_LINK, HANDS, URDF
-from graspal.app.schema import build, check, option_node
 
 ARM = {HAND_LINK[h]: list(ARM_JOINTS[h]) for h in HANDS}
 
