@@ -14,7 +14,7 @@ import sys
 from importlib.metadata import version
 from pathlib import Path
 
-from graspal.core.signals import Interrupted, exit_at_once, raise_interrupted
+from graspal.core.signals import Interrupted, end_by, exit_at_once, held_at_exit, raise_interrupted
 
 VERSION_FLAGS = (["--version"], ["-V"])
 
@@ -63,10 +63,14 @@ def command(argv: list[str]) -> int:
 def main() -> None:
     """Run the command with SIGINT and SIGTERM as its documented exits from its first import to its last line."""
     exit_at_once()
+    held_at_exit()
     try:
-        sys.exit(command(sys.argv[1:]))
-    finally:
-        exit_at_once()
+        try:
+            sys.exit(command(sys.argv[1:]))
+        finally:
+            exit_at_once()
+    except Interrupted as stop:  # a signal as the command ended, before exit_at_once took over: the same exit
+        end_by(stop)
 
 
 if __name__ == "__main__":

@@ -77,3 +77,25 @@ def test_a_signal_where_its_exception_could_be_lost_still_ends_the_command(tmp_p
                          env={**os.environ, "PYTHONPATH": str(tmp_path)})
     assert out.returncode == 128 + signal.SIGINT and "went on" not in out.stdout, out.stderr[-3000:]
     assert said(out.stderr) == ["graspal: interrupted by SIGINT"] and "Exception ignored" not in out.stderr
+
+
+def test_a_signal_as_python_finalises_gives_the_command_s_exit_never_death_by_the_signal(tmp_path: Path) -> None:
+    """SIGTERM just after the command printed its last output, as the interpreter ends: Python resets its signal
+    handlers while it finalises, so unheld a signal there killed the process by itself (8 of 60 tries here,
+    -15); held, the exit is 143 (an exit callback still running) or the command's own 0."""
+    graspal = Path(sys.executable).with_name("graspal")
+    codes = []
+    for delay in [n / 1000 for n in range(0, 40, 2)]:  # 20 moments over the 40 ms after the help is printed
+        proc = subprocess.Popen([graspal, "report", "--help"], cwd=tmp_path, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        proc.stdout.readline()  # the help's first line: argparse prints it, then the command exits
+        time.sleep(delay)
+        try:
+            os.kill(proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+        proc.stdout.read()
+        code, err = finish(proc)
+        assert "Traceback" not in err and "Exception ignored" not in err, err[-2000:]
+        codes.append(code)
+    assert set(codes) <= {0, 143}, codes

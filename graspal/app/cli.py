@@ -117,8 +117,13 @@ def app(cfg: DictConfig) -> dict[str, Any] | None:
         print(f"graspal: {err}", file=sys.stderr)
         sys.exit(2)
     except Interrupted as stop:
-        print(f"graspal: interrupted by {stop.name}; finished work is kept in {root}: rerun the same command"
-              " to resume", file=sys.stderr)
+        if planned:
+            print(f"graspal: interrupted by {stop.name}; finished work is kept in {root}: rerun the same command"
+                  " to resume", file=sys.stderr)
+        else:  # while the plan was checked: no work began, nothing to resume
+            if not multirun:
+                discard(root)
+            print(f"graspal: interrupted by {stop.name}", file=sys.stderr)
         sys.exit(128 + stop.signum)
     print(f"graspal: results in {root}")
     for stage, metrics in results.items():

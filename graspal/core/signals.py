@@ -8,6 +8,7 @@ library, or it is raised in a callback whose exceptions Python ignores) the proc
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -72,3 +73,17 @@ def exit_at_once() -> None:
     """Before the work begins and after it ends: a signal ends the process with its code and one line."""
     for signum in SIGNALS:
         signal.signal(signum, _exit_now)
+
+
+def end_by(stop: Interrupted) -> None:
+    """End the process as a signal does once the work is over (one line, its exit code): for an
+    :class:`Interrupted` raised as the handlers were being swapped back (:func:`exit_at_once`)."""
+    _exit_now(stop.signum, None)
+
+
+def held_at_exit() -> None:
+    """Once the exit callbacks registered after this call have run, SIGINT and SIGTERM are held (blocked) until
+    the process has ended: Python resets its handlers as it finalises, and a signal landing then would end the
+    process by the signal itself instead of with its documented exit. A signal held there is never delivered;
+    the command's own exit status stands (its work is done)."""
+    atexit.register(signal.pthread_sigmask, signal.SIG_BLOCK, SIGNALS)
