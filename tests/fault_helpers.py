@@ -20,6 +20,7 @@ from graspal.core.errors import InputError
 NOISE = re.compile(r"^(pybullet build time|argv\[0\]=|\[\d{4}-\d\d-\d\d [^]]*\]\[|[^:|]+: +\d+%\|)|srun")  # banners, logs, bars
 
 
+SMALL_IMAGES = ["backend.camera.width=40", "backend.camera.height=30", "backend.frame_hz=2"]  # cheaper trials
 HEAVY = ("torch", "lightning", "pybullet", "matplotlib")
 # The command run with an import finder ahead of every other that refuses the heavy libraries, and says so.
 BLOCKED = f"""

@@ -15,6 +15,7 @@ from conftest import SMALL_QUERY, compose_run
 from fault_helpers import (
     ENV,
     GRASPAL,
+    SMALL_IMAGES,
     alive,
     descendants,
     finish,
@@ -34,7 +35,7 @@ from graspal.app.rundir import LOCK
 from graspal.core import artifacts
 from graspal.recording import read_trials, scan
 
-COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=4", "collect.workers=2"]
+COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=4", "collect.workers=2", *SMALL_IMAGES]
 QUERY = ["stages=[query]", *SMALL_QUERY, "query.budget=30"]  # long enough to be met by a second process
 
 
@@ -109,7 +110,6 @@ def running_workers(pid: int) -> list[int]:
     return found
 
 
-SMALL_IMAGES = ["backend.camera.width=40", "backend.camera.height=30", "backend.frame_hz=2"]  # cheaper trials
 KILLED = ["+backend=pybullet", "stages=[collect]", "collect.trials=12", "collect.workers=2", *SMALL_IMAGES]  # 3 runs' work
 
 
@@ -123,8 +123,7 @@ def start_collect(run: Path, cwd: Path) -> subprocess.Popen:
 
 def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_trials(tmp_path: Path) -> None:
     reference, run = tmp_path / "reference", tmp_path / "run"
-    rc, stderr = finish(start(*KILLED, f"hydra.run.dir={reference}", cwd=tmp_path))
-    assert rc == 0, stderr[-3000:]
+    run_pipeline(compose_run(KILLED), reference, STAGES)  # the uninterrupted run, in this process
     proc = start_collect(run, tmp_path)
     workers = descendants(proc.pid)
     kill(proc, signal.SIGKILL)

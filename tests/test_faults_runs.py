@@ -14,14 +14,14 @@ from pathlib import Path
 
 import pytest
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
-from fault_helpers import ENV, GRASPAL, finish, one_line, refused, said, start, started_run, wait_for
+from fault_helpers import ENV, GRASPAL, SMALL_IMAGES, finish, one_line, refused, said, start, started_run, wait_for
 
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
 from graspal.app.report.runs import expand_multirun
 from graspal.app.rundir import MANIFEST, RunDir
 
-COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=2", "collect.workers=1"]
+COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=2", "collect.workers=1", *SMALL_IMAGES]
 WRITE_TEXT = "pathlib.Path.write_text"
 
 
@@ -204,7 +204,7 @@ def test_a_stage_directory_linked_out_of_the_run_is_refused_and_nothing_written_
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     (run / "label").symlink_to(elsewhere)
-    cfg = compose_run(["+backend=pybullet", "stages=[collect,label]", "collect.trials=2", "collect.workers=1"])
+    cfg = compose_run([*COLLECT, "stages=[collect,label]"])
     refused(lambda: run_pipeline(cfg, run, STAGES), str(run / "label"), f"a link to {elsewhere}",
             "outside the run directory")
     assert not any(elsewhere.iterdir())
@@ -292,11 +292,11 @@ def test_a_broken_link_as_the_run_directory_is_refused_in_one_line(tmp_path: Pat
 
 def test_a_run_directory_deleted_during_collect_is_one_line_and_a_rerun_collects_again(tmp_path: Path) -> None:
     run = tmp_path / "run"
-    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=5", "collect.workers=1", "backend.camera.width=40",
-            "backend.camera.height=30", "backend.frame_hz=2", f"hydra.run.dir={run}"]
+    args = ["+backend=pybullet", "stages=[collect]", "collect.trials=5", "collect.workers=1", *SMALL_IMAGES,
+            f"hydra.run.dir={run}"]
     proc = start(*args, cwd=tmp_path)
     wait_for(lambda: (run / "collect" / "shard-0.mcap").is_file(), 120, "the first shard")
     shutil.rmtree(run)
     one_line(finish(proc), 2, "collect: the shards in", "were they deleted while it ran")
-    assert run_cli(tmp_path, *args).returncode == 0
+    run_pipeline(compose_run(args[:-1]), run, STAGES)  # the rerun: in this process, to spare a start-up
     assert RunDir(run).done("collect").metrics["trials"] == 5
