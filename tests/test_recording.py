@@ -405,27 +405,39 @@ def test_a_trial_longer_than_its_minute_is_kept_and_named(tmp_path: Path, caplog
 V1_SHARD = Path(__file__).parent / "data" / "shard-v1.mcap"
 
 
-def v1_trial(trial_id: int) -> Trial:
-    """The trials in ``data/shard-v1.mcap``, written by graspal 74e2624 (format version 1) from these values."""
-    rng = np.random.default_rng(100 + trial_id)
+def old_version_trial(trial_id: int, *, rng_seed: int, seed: int, split: str, speed: float,
+                      missing: tuple[int, int, int], size: tuple[float, float, float] | None, poses: bool,
+                      wall_start: int) -> Trial:
+    """A trial of a committed shard of an earlier format version, from the values it was written from; ``missing``
+    is the (frame, row, column) of its one missing depth pixel, ``poses`` whether its frames carry poses."""
+    rng = np.random.default_rng(rng_seed)
     reach = Trace()
     for k in range(3):
         reach.append(0.025 * k, float(rng.normal()), float(rng.normal()), ControllerState.TRANSIENT)
     reach.append(0.075, 0.001, 0.0, ControllerState.CONVERGED)
     depth = [np.round(rng.uniform(0.4, 1.5, (6, 8)), 2).astype(np.float32) for _ in range(2)]
-    depth[0][0, 0] = np.nan
-    pose = np.eye(4)
-    pose[:3, 3] = (0.07, 0.0, 0.84)
+    frame, row, column = missing
+    depth[frame][row, column] = np.nan
+    camera = np.eye(4)
+    camera[:3, 3] = (0.07, 0.0, 0.84)
+    frame_poses = {"poses": {"camera": camera, "left_hand": np.eye(4)}} if poses else {}
     return Trial(
-        trial_id=trial_id, seed=500 + trial_id, split="train",
-        goal=Goal((0.3, 0.1, 0.2), (0.3, -0.1, 0.2), 10.0),
-        camera=Camera(8, 6, np.array([[6.0, 0, 3.5], [0, 6.0, 2.5], [0, 0, 1]]), pose),
-        objects=[SceneObject("box", (0.3, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0), "target")],
+        trial_id=trial_id, seed=seed, split=split,
+        goal=Goal((0.3, 0.1, 0.2), (0.3, -0.1, 0.2), speed),
+        camera=Camera(8, 6, np.array([[6.0, 0, 3.5], [0, 6.0, 2.5], [0, 0, 1]]), camera),
+        objects=[SceneObject("box", (0.3, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0), "target", size)],
         joint_names=["head_tilt", "l_elbow"],
         frames=[Frame(t=0.05 * i, depth=depth[i], head_angle=1.0, joints=np.array([1.0, 0.1 * i]),
-                      controller="reach", state=ControllerState.TRANSIENT) for i in range(2)],
-        traces={"reach": reach}, wall_start=trial_id * 2 * 10**9,  # version 1's timeline: from 0 s, 2 s apart
-        contacts=[(0.075, 0.0, 0.5)], outcome=ControllerState.CONVERGED)
+                      controller="reach", state=ControllerState.TRANSIENT, **frame_poses) for i in range(2)],
+        traces={"reach": reach}, wall_start=wall_start, contacts=[(0.075, 0.0, 0.5)],
+        outcome=ControllerState.CONVERGED)
+
+
+def v1_trial(trial_id: int) -> Trial:
+    """The trials in ``data/shard-v1.mcap``, written by graspal 74e2624 (format version 1) from these values."""
+    return old_version_trial(trial_id, rng_seed=100 + trial_id, seed=500 + trial_id, split="train", speed=10.0,
+                             missing=(0, 0, 0), size=None, poses=False,
+                             wall_start=trial_id * 2 * 10**9)  # version 1's timeline: from 0 s, 2 s apart
 
 
 def test_a_version_1_shard_still_reads(tmp_path: Path) -> None:
@@ -442,26 +454,9 @@ V2_SHARD = Path(__file__).parent / "data" / "shard-v2.mcap"
 
 def v2_trial(trial_id: int) -> Trial:
     """The trials 0 and 2 of ``data/shard-v2.mcap``, written by graspal's format version 2 from these values."""
-    rng = np.random.default_rng(200 + trial_id)
-    reach = Trace()
-    for k in range(3):
-        reach.append(0.025 * k, float(rng.normal()), float(rng.normal()), ControllerState.TRANSIENT)
-    reach.append(0.075, 0.001, 0.0, ControllerState.CONVERGED)
-    depth = [np.round(rng.uniform(0.4, 1.5, (6, 8)), 2).astype(np.float32) for _ in range(2)]
-    depth[1][2, 3] = np.nan
-    camera = np.eye(4)
-    camera[:3, 3] = (0.07, 0.0, 0.84)
-    return Trial(
-        trial_id=trial_id, seed=700 + trial_id, split="val",
-        goal=Goal((0.3, 0.1, 0.2), (0.3, -0.1, 0.2), 12.0),
-        camera=Camera(8, 6, np.array([[6.0, 0, 3.5], [0, 6.0, 2.5], [0, 0, 1]]), camera),
-        objects=[SceneObject("box", (0.3, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0), "target", (0.1, 0.2, 0.3))],
-        joint_names=["head_tilt", "l_elbow"],
-        frames=[Frame(t=0.05 * i, depth=depth[i], head_angle=1.0, joints=np.array([1.0, 0.1 * i]),
-                      controller="reach", state=ControllerState.TRANSIENT,
-                      poses={"camera": camera, "left_hand": np.eye(4)}) for i in range(2)],
-        traces={"reach": reach}, wall_start=WALL + trial_id * 5 * 10**9,  # version 2: log times on the wall clock
-        contacts=[(0.075, 0.0, 0.5)], outcome=ControllerState.CONVERGED)
+    return old_version_trial(trial_id, rng_seed=200 + trial_id, seed=700 + trial_id, split="val", speed=12.0,
+                             missing=(1, 2, 3), size=(0.1, 0.2, 0.3), poses=True,
+                             wall_start=WALL + trial_id * 5 * 10**9)  # version 2: log times on the wall clock
 
 
 def test_a_version_2_shard_still_reads(tmp_path: Path) -> None:
