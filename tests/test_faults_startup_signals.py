@@ -79,15 +79,28 @@ def test_a_signal_where_its_exception_could_be_lost_still_ends_the_command(tmp_p
     assert said(out.stderr) == ["graspal: interrupted by SIGINT"] and "Exception ignored" not in out.stderr
 
 
+def unpinned() -> None:
+    """In a child before it runs: every core the machine lends (a test run pinned to one core aside), so that
+    numpy's OpenBLAS starts its pool of threads as it does unpinned."""
+    try:
+        os.sched_setaffinity(0, os.sched_getaffinity(1))
+    except OSError:
+        pass
+
+
 def test_a_signal_as_python_finalises_gives_the_command_s_exit_never_death_by_the_signal(tmp_path: Path) -> None:
     """SIGTERM just after the command printed its last output, as the interpreter ends: Python resets its signal
     handlers while it finalises, so unheld a signal there killed the process by itself (8 of 60 tries here,
-    -15); held, the exit is 143 (an exit callback still running) or the command's own 0."""
+    -15); held, the exit is 143 (an exit callback still running) or the command's own 0. numpy's OpenBLAS runs
+    a thread pool of its own (as it does on any machine of two cores or more), so a signal a per-thread mask
+    held in the main thread went to a pool thread and killed the process (CI, stop 35: 19 of 20 tries)."""
     graspal = Path(sys.executable).with_name("graspal")
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
     codes = []
     for delay in [n / 1000 for n in range(0, 40, 2)]:  # 20 moments over the 40 ms after the help is printed
         proc = subprocess.Popen([graspal, "report", "--help"], cwd=tmp_path, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+                                stderr=subprocess.PIPE, text=True, env=env,
+                                preexec_fn=unpinned)
         proc.stdout.readline()  # the help's first line: argparse prints it, then the command exits
         time.sleep(delay)
         try:

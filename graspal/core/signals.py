@@ -81,9 +81,16 @@ def end_by(stop: Interrupted) -> None:
     _exit_now(stop.signum, None)
 
 
+def _ignore() -> None:
+    for signum in SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+
+
 def held_at_exit() -> None:
-    """Once the exit callbacks registered after this call have run, SIGINT and SIGTERM are held (blocked) until
-    the process has ended: Python resets its handlers as it finalises, and a signal landing then would end the
-    process by the signal itself instead of with its documented exit. A signal held there is never delivered;
-    the command's own exit status stands (its work is done)."""
-    atexit.register(signal.pthread_sigmask, signal.SIG_BLOCK, SIGNALS)
+    """Once the exit callbacks registered after this call have run, SIGINT and SIGTERM are ignored until the
+    process has ended: Python resets the handlers it installed to the default as it finalises (all but an
+    ignored one), and a signal landing then would end the process by the signal itself instead of with its
+    documented exit. A disposition is the whole process's, so this holds for every thread, also those a library
+    started (numpy's OpenBLAS pool, which a per-thread signal mask would miss). The command's own exit status
+    stands (its work is done)."""
+    atexit.register(_ignore)
