@@ -111,9 +111,12 @@ HYDRA_REFUSALS = {  # arguments -> what the line names
     "an unknown key": (["collect.bogus=1"], ["collect.bogus: unknown key", "trials, workers"]),
     "an unknown key, near a known one": (["motivatr=me"], ["motivatr: unknown key", "did you mean 'motivator'?"]),
     "a value of the wrong type": (["collect.trials=abc"], ["collect.trials='abc': expected int"]),
-    "an unknown group option": (["callbacks=early_stopping"],
-                                ["callbacks=early_stopping", "Available options in 'callbacks': lr_monitor,"
-                                 " model_summary, none"]),
+    "an unknown group option": (["network=conv7"],
+                                ["network=conv7", "Available options in 'network': conv1, conv3, conv5"]),
+    "a lightning-hydra-template callback": (["callbacks=early_stopping"],
+                                            ["callbacks=early_stopping", "Available options in 'callbacks': default,"
+                                             " lr_monitor, model_summary; the train stage runs Lightning's"
+                                             " EarlyStopping and ModelCheckpoint itself", "train.patience"]),
     "an override Hydra cannot parse": (["collect.trials=[1"], ["collect.trials=[1", "expected key=value"]),
     "a renamed option": (["train.epochs=3"], ["train.epochs: renamed trainer.max_epochs"]),
     "an unknown Trainer option": (["trainer.bogus=1"], ["trainer.bogus: unknown key", "+trainer.bogus=…"]),

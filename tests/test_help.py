@@ -17,10 +17,10 @@ from fault_helpers import BLOCKED, one_line
 from graspal.app.help import SUBCOMMANDS
 
 HELPS = ["", *SUBCOMMANDS]
-# CPU seconds each help may take. graspal's own composes the whole config (Hydra: about 0.2 s) after loading
-# every stage and plugin option (graspal.app.schema.store_options: about 0.2 s); it took 3.5 s when Hydra listed
-# the config groups itself.
-LIMIT = {"": 1.5}
+# CPU seconds a help may take. graspal's own composes the whole config (Hydra: about 0.2 s) after loading every
+# stage and plugin option: 0.7-0.8 s in all here since each option's node is read from its dataclass (0.9-1.1 s
+# through OmegaConf.structured); it took 3.5 s when Hydra listed the config groups itself.
+LIMIT = 1.0
 
 
 def blocked_help(command: str, cwd: Path) -> tuple[subprocess.CompletedProcess, float]:
@@ -37,7 +37,7 @@ def test_each_help_takes_under_a_second_without_torch_lightning_or_pybullet(tmp_
     out, seconds = blocked_help(command, tmp_path)
     assert out.returncode == 0 and "BLOCKED" not in out.stderr, out.stderr[-2000:]
     assert "usage: graspal" in out.stdout or "== Options" in out.stdout
-    assert seconds < LIMIT.get(command, 1.0), f"{seconds:.2f} s of CPU"
+    assert seconds < LIMIT, f"{seconds:.2f} s of CPU"
     assert not list(tmp_path.iterdir())
 
 

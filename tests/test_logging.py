@@ -106,6 +106,10 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
     ("trainer.gradient_clip_algorithm=sideways", r"trainer \(accelerator=.*\): `gradient_clip_algorithm` sideways"),
     ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv._target_=.graspal.nowhere.Logger.: cannot import it"),
     ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: logging_interval should be"),
+    ("+callbacks.stop._target_=lightning.pytorch.callbacks.EarlyStopping +callbacks.stop.monitor=val_loss",
+     r"callbacks.stop: an EarlyStopping; the train stage stops early itself, .*: set train.patience"),
+    ("+callbacks.best._target_=lightning.pytorch.callbacks.ModelCheckpoint +callbacks.best.monitor=val_accuracy"
+     " +callbacks.best.mode=max", r"callbacks.best: a ModelCheckpoint on val_accuracy, max, every epoch, as the"),
 ])
 def test_bad_lightning_options_are_refused_before_any_work(tmp_path: Path, collected: Path, override: str,
                                                            message: str) -> None:

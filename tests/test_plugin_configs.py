@@ -60,6 +60,13 @@ def test_configstore_holds_the_dataclass_defaults(opt: PluginOption) -> None:
     assert OmegaConf.to_container(stored) == expected
 
 
+@pytest.mark.parametrize("opt", OPTIONS, ids=IDS)
+def test_an_options_node_is_what_omegaconf_makes_of_its_dataclass(opt: PluginOption) -> None:
+    """The node is read from the dataclass's fields (fast); OmegaConf's structured config is the reference."""
+    reference = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(opt.config), dict(opt.values)))
+    assert schema.option_node(opt) == {"_target_": opt.target, **reference}
+
+
 def test_a_mandatory_option_is_stored_as_missing() -> None:
     stored = ConfigStore.instance().load("backend/dataset.yaml").node
     assert OmegaConf.is_missing(stored, "path") and stored._target_ == "graspal.backends.dataset.DatasetBackend"

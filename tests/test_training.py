@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import functools
 import json
+import shutil
 
 import lightning as L
 
@@ -403,6 +404,27 @@ def test_early_stopping_ends_a_flat_run_and_a_resumed_run_stops_where_it_would(d
     stays = fit(again, train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(20))
     assert stays.epochs_trained == 3  # a run that stopped early stays stopped
     assert same_weights(again, whole)
+
+
+@pytest.mark.parametrize("how", ["copied to another directory", "from a last.ckpt without the callbacks' state"])
+def test_a_resumed_run_keeps_the_epoch_lightnings_callbacks_chose(data, tmp_path, how: str) -> None:
+    """ModelCheckpoint (best.ckpt) and EarlyStopping go on from the history: in a copied run directory Lightning
+    restores no ModelCheckpoint state (its path changed), and an earlier graspal's last.ckpt holds none."""
+    train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
+    flat = dict(lr=1e-12, patience=2)  # accuracy flat from epoch 1: the best stays epoch 1, training stops at 3
+    whole = fit(small_net(seed=1), train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(10))
+    fit(small_net(seed=1), train, val, adam(**flat), tmp_path / "killed", seed=4, trainer=epochs(2))
+    if how.startswith("copied"):
+        shutil.copytree(tmp_path / "killed", tmp_path / "resumed")
+    else:
+        (tmp_path / "killed").rename(tmp_path / "resumed")
+        last = torch.load(tmp_path / "resumed" / "last.ckpt", weights_only=True)
+        assert any("EarlyStopping" in key for key in last.pop("callbacks"))
+        torch.save(last, tmp_path / "resumed" / "last.ckpt")
+    resumed = small_net(seed=1)
+    continued = fit(resumed, train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(10))
+    assert continued.history == whole.history and (continued.best_epoch, continued.epochs_trained) == (1, 3)
+    assert torch.load(tmp_path / "resumed" / "best.ckpt", weights_only=True)["graspal"]["history"][-1]["epoch"] == 1
 
 
 def test_resume_from_a_sparse_last_checkpoint_equals_the_uninterrupted_run(data, tmp_path) -> None:

@@ -7,7 +7,7 @@ defaults:
   - motivator: random
   - trainer: default          # Lightning's groups, in lightning-hydra-template's manner
   - logger: csv               # logger=tensorboard, logger=[csv,tensorboard], ~logger
-  - callbacks: none
+  - callbacks: default
   - _self_
 
 # The main job's sizes: a demo that finishes in a few minutes on a 2-core laptop. The papers' sizes

@@ -70,7 +70,8 @@ def root_config(stages: Mapping[str, Stage]) -> type:
           for group in PLUGIN_GROUPS),
         ("trainer", Any, option(None, "Lightning Trainer options of the train stage (trainer group)")),
         ("logger", Any, option(None, "the run's Lightning loggers by name (logger group; ~logger: none)")),
-        ("callbacks", Any, option(None, "Lightning callbacks of the train stage by name (callbacks group)")),
+        ("callbacks", Any, option(None, "Lightning callbacks of the train stage by name (callbacks group), beside its own"
+                                    " ModelCheckpoint (best.ckpt) and EarlyStopping (train.patience)")),
     ])
 
 
@@ -136,6 +137,14 @@ def _omegaconf_line(err: OmegaConfBaseException) -> str:
     return f"{key}: {str(err).splitlines()[0]}" if key != "?" else str(err).splitlines()[0]
 
 
+_OWN_CALLBACKS = ("; the train stage runs Lightning's EarlyStopping and ModelCheckpoint itself (best.ckpt on"
+                  " val_accuracy): set train.patience and train.checkpoint_every")
+INSTEAD = {  # group options a lightning-hydra-template user looks for, and what graspal has instead
+    "callbacks/early_stopping": _OWN_CALLBACKS,
+    "callbacks/model_checkpoint": _OWN_CALLBACKS,
+}
+
+
 def config_error(err: Exception) -> ConfigError:
     """A Hydra or OmegaConf error met composing the config, as one line naming the key or override."""
     lines = [line.strip() for line in str(err).splitlines() if line.strip()]
@@ -143,7 +152,8 @@ def config_error(err: Exception) -> ConfigError:
         found = re.search(r"Could not find '([^']+)'", str(err))
         group, _, name = (found.group(1) if found else "?/?").rpartition("/")
         return ConfigError(f"{group}={name}: Could not find '{group}/{name}'. Available options in '{group}':"
-                           f" {', '.join(sorted(err.options))}")  # Hydra's words, on one line
+                           f" {', '.join(sorted(err.options))}"  # Hydra's words, on one line
+                           f"{INSTEAD.get(f'{group}/{name}', '')}")
     if isinstance(err, OverrideParseException):
         where = f"{err.override}: " if err.override else ""
         return ConfigError(f"{where}cannot parse this override ({lines[1] if len(lines) > 2 else lines[0]});"

@@ -142,12 +142,43 @@ def build(node: Any, path: str, **extra: Any) -> Any:
     return cls(config, **parts, **extra)
 
 
+def _plain(value: Any) -> Any:
+    """``value`` with dataclasses as dicts and tuples as lists, as a config node holds them."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _defaults(config: type) -> dict[str, Any]:
+    """Every field of the dataclass ``config`` at its default (``???`` where it has none, as OmegaConf marks it)."""
+    def default(field: dataclasses.Field) -> Any:
+        if field.default is not dataclasses.MISSING:
+            return field.default
+        return field.default_factory() if field.default_factory is not dataclasses.MISSING else "???"
+
+    return {field.name: _plain(default(field)) for field in dataclasses.fields(config)}
+
+
+def _merged(base: dict[str, Any], values: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``values`` over it, nested mappings merged key by key."""
+    out = dict(base)
+    for key, value in values.items():
+        out[key] = (_merged(out[key], value) if isinstance(value, Mapping) and isinstance(out.get(key), dict)
+                    else _plain(value))
+    return out
+
+
 def option_node(option: PluginOption) -> dict[str, Any]:
     """The config node of a plugin option: its class's ``_target_`` and every option's default (over Config's
     defaults, the option's ``values``), so each can be overridden (``network.dropout=0.5``) and ``--cfg job``
-    shows them all. A plain mapping, not a typed node: graspal's own check reports a bad key in one line."""
-    merged = OmegaConf.merge(OmegaConf.structured(option.config), dict(option.values))
-    return {"_target_": option.target, **OmegaConf.to_container(merged)}  # type: ignore[dict-item]
+    shows them all. A plain mapping, not a typed node: graspal's own check reports a bad key in one line. Read
+    from the dataclass's fields, not through ``OmegaConf.structured`` (a hundredth of its time: every command
+    line, ``--help`` too, stores every option)."""
+    return {"_target_": option.target, **_merged(_defaults(option.config), option.values)}
 
 
 def store_options(options: Iterable[PluginOption]) -> None:

@@ -19,6 +19,7 @@ from graspal.app.rundir import paths_inside
 from graspal.app.targets import checked_class
 from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.core.errors import ConfigError
+from graspal.training.fit import twin_of_selection
 from graspal.training.trainer import OWNED, TrainerFactory, build_trainer
 
 log = logging.getLogger(__name__)
@@ -110,5 +111,7 @@ def build_callbacks(nodes: Mapping[str, Any] | None, out: Path | None = None) ->
             callback = instantiate(node, **paths)
         except Exception as err:  # Hydra wraps the callback's own error
             raise ConfigError(f"callbacks.{name}: {str(err.__cause__ or err).strip().splitlines()[-1]}") from None
+        if (twin := twin_of_selection(callback)) is not None:
+            raise ConfigError(f"callbacks.{name}: {twin}")
         callbacks.append(callback)
     return callbacks

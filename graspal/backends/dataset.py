@@ -10,7 +10,6 @@ from typing import Iterator
 from graspal.core.errors import ConfigError, require
 from graspal.core.options import option
 from graspal.core.trial import Trial
-from graspal.recording import read_header, read_trials
 
 
 def _natural(path: Path) -> list[str | int]:
@@ -43,6 +42,8 @@ class DatasetBackend:
         if not files:
             where = f"{root} nor in {root / 'collect'}"
             raise ConfigError(f"backend.path={config.path!r}: no *.mcap shards in {where}")
+        from graspal.recording import read_header  # MCAP's modules load with a backend built, not with its option
+
         for file in files:
             read_header(file)  # fails with the file's name and versions on a shard this graspal cannot read
         self._files = files
@@ -53,6 +54,8 @@ class DatasetBackend:
 
     def trials(self) -> Iterator[Trial]:
         """Every finished trial of every shard, shard by shard in :meth:`trial_files` order."""
+        from graspal.recording import read_trials
+
         for file in self._files:
             yield from read_trials(file)
 

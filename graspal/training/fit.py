@@ -5,8 +5,9 @@
 - ``checkpoint.json``: the run record (network class, resolved config, signature, train config, seed,
   data fingerprints), written before training so it stands beside every checkpoint;
 - ``best.ckpt``: the weights of the epoch with the highest accuracy on ``val`` (earliest on ties), written
-  when an epoch improves on it (weights and record only); ``last.ckpt``: the whole training state, every
-  ``checkpoint_every`` epochs and after the last epoch; each holds the run record and the history;
+  by Lightning's ``ModelCheckpoint`` when an epoch improves on it (weights and record only); ``last.ckpt``:
+  the whole training state, every ``checkpoint_every`` epochs and after the last epoch; each holds the run
+  record and the history;
 - ``epochs.csv`` (artifacts.METRICS: ``epoch,train_loss,val_loss,val_accuracy``, epoch counted from 1;
   ``val_*``: the set ``val`` the epoch is chosen on, per sample: the train stage's validation objects),
   written with each ``last.ckpt``, and
@@ -15,8 +16,8 @@
 The Trainer is built from ``trainer`` (the user's options, graspal.training.trainer) with the run's
 ``loggers``, which receive the same rows (epoch counted from 1) and the losses every ``log_every_n_steps``.
 
-Early stopping (``patience`` > 0) ends training after ``patience`` epochs without a better accuracy on
-``val``. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
+Early stopping (``patience`` > 0, Lightning's ``EarlyStopping``) ends training after ``patience`` epochs
+without a better accuracy on ``val``. A killed run resumes from ``last.ckpt`` when called again with the same network, data, seed and
 config (``max_epochs`` may grow; a run that stopped early stays stopped); the resumed run's weights equal
 the uninterrupted run's on the CPU, because shuffling and dropout draw from (seed, epoch) and the epochs
 after ``last.ckpt`` are trained again. A directory holding another run is refused.
@@ -34,6 +35,8 @@ from typing import Sequence
 
 import lightning as L
 import numpy as np
+import torch
+from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 from lightning.pytorch.loggers import Logger
 from torch import nn
 from tqdm import tqdm
@@ -51,11 +54,15 @@ from graspal.training.plot import plot_val_accuracy
 from graspal.training.trainer import TrainerFactory, build_trainer
 
 RESUMABLE = ("eval_batch_size", "checkpoint_every")  # may change on resume (and the Trainer's max_epochs)
+MONITOR = "val_accuracy"  # the epoch is chosen on the accuracy on ``val`` (GraspModule logs it each epoch)
+BEST = "best"  # best.ckpt
 # Lightning's advice that does not apply here: data in memory; `srun` from the probe for Slurm's own
 # resume checkpoint that Trainer.fit makes whatever the cluster environment (graspal.training.trainer);
-# and Lightning's own deprecated use of torch's pytree LeafSpec.
+# Lightning's own deprecated use of torch's pytree LeafSpec; ModelCheckpoint's notes that the stage's
+# directory holds files (checkpoint.json, a resumed run's own checkpoints) and that a copied run directory
+# has another path (the state is set from the history: _selected_so_far).
 QUIET = (".*does not have many workers.*", ".*smaller than the logging interval.*", ".*`srun` command is available.*",
-         ".*LeafSpec.*")
+         ".*LeafSpec.*", ".*exists and is not empty.*", ".*The dirpath has changed from.*")
 
 
 @dataclass
@@ -87,16 +94,59 @@ def best_row(history: list[dict]) -> dict:
 
 
 def stops(history: list[dict], patience: int) -> bool:
-    """Early stopping: ``patience`` > 0 epochs have passed since the best one."""
+    """Whether early stopping ended (or ends) the run of ``history``: ``patience`` > 0 epochs have passed since
+    the best one, as Lightning's EarlyStopping counts them (:func:`selection`)."""
     return patience > 0 and bool(history) and history[-1]["epoch"] - best_row(history)["epoch"] >= patience
 
 
-class Epochs(L.Callback):
-    """At each epoch's end: best.ckpt on improvement, early stopping, last.ckpt and epochs.csv every
-    ``checkpoint_every`` epochs and at the last, the progress bar (shown while the Trainer fits).
+def selection(out_dir: Path, patience: int) -> list[L.Callback]:
+    """Lightning's own callbacks that choose the epoch: ``ModelCheckpoint`` writes best.ckpt (weights and
+    record) when ``val_accuracy`` beats every earlier epoch (a tie keeps the earlier), and, with ``patience``
+    > 0, ``EarlyStopping`` ends training after ``patience`` epochs without a better one. Both act as
+    validation ends, so the last.ckpt of the same epoch holds their state."""
+    callbacks: list[L.Callback] = [ModelCheckpoint(
+        dirpath=out_dir, filename=BEST, monitor=MONITOR, mode="max", save_top_k=1, save_weights_only=True,
+        enable_version_counter=False, save_on_train_epoch_end=False)]
+    if patience > 0:
+        callbacks.append(EarlyStopping(monitor=MONITOR, mode="max", patience=patience, check_on_train_epoch_end=False))
+    return callbacks
 
-    Runs in ``on_train_epoch_end`` (after validation), where Lightning's own checkpoints are taken, so a
-    run resumed from last.ckpt starts at the next epoch. Its state is the module's history alone.
+
+def twin_of_selection(callback: L.Callback) -> str | None:
+    """Why ``callback`` cannot join :func:`selection`'s (None: it can): a second EarlyStopping would end a run
+    that a rerun then takes for unfinished (the history alone tells a finished run), and a ModelCheckpoint of
+    the same kind as best.ckpt's would share its state in last.ckpt."""
+    if isinstance(callback, EarlyStopping):
+        return ("an EarlyStopping; the train stage stops early itself, with Lightning's EarlyStopping on"
+                f" {MONITOR}: set train.patience (0: never)")
+    if isinstance(callback, ModelCheckpoint) and callback.state_key == selection(Path("."), 0)[0].state_key:
+        return (f"a ModelCheckpoint on {MONITOR}, max, every epoch, as the train stage's own best.ckpt; give it"
+                " another monitor or every_n_epochs, or take train/best.ckpt")
+    return None
+
+
+def _selected_so_far(callbacks: list[L.Callback], history: list[dict], best: Path) -> None:
+    """Set the state of :func:`selection`'s callbacks to where ``history`` left them. Lightning restores the
+    same state from last.ckpt, except in a run directory that was copied or moved (its ModelCheckpoint then
+    keeps nothing but the old path) and in a last.ckpt written before these callbacks chose the epoch."""
+    top = best_row(history)
+    score = torch.tensor(top["val_accuracy"], dtype=torch.get_default_dtype())
+    for callback in callbacks:
+        if isinstance(callback, ModelCheckpoint):
+            callback.best_k_models = {str(best): score}
+            callback.best_model_path = callback.kth_best_model_path = str(best)
+            callback.best_model_score = callback.kth_value = score
+        elif isinstance(callback, EarlyStopping):
+            callback.best_score, callback.wait_count = score, history[-1]["epoch"] - top["epoch"]
+
+
+class Epochs(L.Callback):
+    """At each epoch's end, once validation and :func:`selection`'s callbacks are done: last.ckpt and
+    epochs.csv every ``checkpoint_every`` epochs and at the last (``max_epochs``, or the one early stopping
+    ends on), and the progress bar (shown while the Trainer fits).
+
+    Runs in ``on_train_epoch_end``, so a run resumed from last.ckpt starts at the next epoch. Its state is
+    the module's history alone.
     """
 
     def __init__(self, out_dir: Path, config: TrainConfig) -> None:
@@ -116,9 +166,6 @@ class Epochs(L.Callback):
     def on_train_epoch_end(self, trainer: L.Trainer, module: GraspModule) -> None:
         history = module.history
         row = history[-1]
-        if best_row(history) is row:
-            trainer.save_checkpoint(self.out_dir / "best.ckpt", weights_only=True)
-        trainer.should_stop = trainer.should_stop or stops(history, self.config.patience)
         last = row["epoch"] == trainer.max_epochs or trainer.should_stop
         if last or row["epoch"] % self.config.checkpoint_every == 0:
             trainer.save_checkpoint(self.out_dir / "last.ckpt")
@@ -185,7 +232,11 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         raise InputError("fit: the training set is empty")
     for samples, what in ((train, "fit: the training samples"), (val, "fit: the validation samples")):
         samples.require_depth_size(network.input_size, what)
-    lightning = build_trainer(trainer, loggers, [*callbacks, Epochs(out_dir, config)], out_dir)
+    for callback in callbacks:
+        if (twin := twin_of_selection(callback)) is not None:
+            raise InputError(f"fit: callback {type(callback).__name__}: {twin}")
+    chosen = selection(out_dir, config.patience)
+    lightning = build_trainer(trainer, loggers, [*callbacks, *chosen, Epochs(out_dir, config)], out_dir)
     epochs = lightning.max_epochs
     if not (isinstance(epochs, int) and epochs > 0):
         raise InputError(f"fit: trainer max_epochs={epochs!r}; expected a positive number of epochs")
@@ -197,6 +248,8 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         history = stored  # finished before: nothing left to train
         load_weights(network, last)
     else:
+        if stored:
+            _selected_so_far(chosen, stored, out_dir / f"{BEST}.ckpt")
         history = _train(network, train, val, config, seed, record, last if stored else None, lightning)
     write_metrics(out_dir, history)
     name = record["network"]["signature"].get("architecture", record["network"]["target"])

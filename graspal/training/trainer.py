@@ -83,7 +83,7 @@ def build_trainer(make: TrainerFactory, loggers: Iterable[Any], callbacks: list[
         callbacks=callbacks,
         plugins=[LightningEnvironment(), AtomicCheckpointIO()],
         devices=1,
-        enable_checkpointing=False,
+        enable_checkpointing=True,  # the train stage's own ModelCheckpoint (graspal.training.fit.selection) only
         default_root_dir=str(out_dir) if out_dir is not None else None,
         num_sanity_val_steps=0,
         use_distributed_sampler=False,

@@ -8,19 +8,19 @@ from collections import Counter
 from dataclasses import dataclass
 from itertools import chain
 from collections.abc import Iterable, Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from graspal.app.stage import Stage, StageContext
 from graspal.control.relabel import relabel
 from graspal.core import artifacts
-from graspal.core.errors import InputError
-from graspal.core.errors import require
+from graspal.core.errors import InputError, require
 from graspal.core.options import option
 from graspal.core.trial import NOVEL_SPLITS, SPLIT_NAMES, Camera, Trial
-from graspal.recording import read_trials
-from graspal.recording.labelling import Dataset, build_dataset
+
+if TYPE_CHECKING:
+    from graspal.recording.labelling import Dataset
 
 
 @dataclass
@@ -56,6 +56,9 @@ class Label(Stage):
     Config = LabelConfig
 
     def run(self, ctx: StageContext) -> dict[str, Any]:
+        from graspal.recording import read_trials  # MCAP's and Foxglove's modules: not for --help or a plan
+        from graspal.recording.labelling import build_dataset
+
         settings: LabelConfig = ctx.settings
         controller = ctx.plugin("controller")
         eps1, eps2, settle_s = controller.eps1, controller.eps2, controller.settle_s

@@ -1,2 +1,0 @@
-# No callbacks beyond graspal's own (best.ckpt, last.ckpt, early stopping, progress). Add some with
-# callbacks=lr_monitor or callbacks=[lr_monitor,model_summary].
