@@ -12,4 +12,4 @@ for lr in 1e-4 3e-5; do
 done
 wait
 for lr in 1e-4 3e-5; do cp outputs/takahashi2018/recipe/lr$lr/query/curve.csv $OUT/curve-lr$lr.csv; done
-python $OUT/compare.py
+python $OUT/../compare.py lr
