@@ -13,6 +13,7 @@ import csv
 import functools
 import json
 import shutil
+from pathlib import Path
 
 import lightning as L
 
@@ -407,9 +408,10 @@ def test_early_stopping_ends_a_flat_run_and_a_resumed_run_stops_where_it_would(d
 
 
 @pytest.mark.parametrize("how", ["copied to another directory", "from a last.ckpt without the callbacks' state"])
-def test_a_resumed_run_keeps_the_epoch_lightnings_callbacks_chose(data, tmp_path, how: str) -> None:
+def test_a_resumed_run_keeps_the_epoch_lightnings_callbacks_chose(data, tmp_path, monkeypatch, how: str) -> None:
     """ModelCheckpoint (best.ckpt) and EarlyStopping go on from the history: in a copied run directory Lightning
-    restores no ModelCheckpoint state (its path changed), and an earlier graspal's last.ckpt holds none."""
+    restores no ModelCheckpoint state (its path changed), and an earlier graspal's last.ckpt holds none. The
+    resumed run is named by a relative path: ModelCheckpoint removes a best.ckpt it knows by another name."""
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     flat = dict(lr=1e-12, patience=2)  # accuracy flat from epoch 1: the best stays epoch 1, training stops at 3
     whole = fit(small_net(seed=1), train, val, adam(**flat), tmp_path / "whole", seed=4, trainer=epochs(10))
@@ -422,9 +424,27 @@ def test_a_resumed_run_keeps_the_epoch_lightnings_callbacks_chose(data, tmp_path
         assert any("EarlyStopping" in key for key in last.pop("callbacks"))
         torch.save(last, tmp_path / "resumed" / "last.ckpt")
     resumed = small_net(seed=1)
-    continued = fit(resumed, train, val, adam(**flat), tmp_path / "resumed", seed=4, trainer=epochs(10))
+    monkeypatch.chdir(tmp_path)
+    continued = fit(resumed, train, val, adam(**flat), Path("resumed"), seed=4, trainer=epochs(10))
     assert continued.history == whole.history and (continued.best_epoch, continued.epochs_trained) == (1, 3)
     assert torch.load(tmp_path / "resumed" / "best.ckpt", weights_only=True)["graspal"]["history"][-1]["epoch"] == 1
+
+
+def test_a_copied_run_resumed_by_a_relative_path_keeps_each_better_epochs_best_ckpt(data, tmp_path,
+                                                                                   monkeypatch) -> None:
+    """ModelCheckpoint knows best.ckpt by its real, absolute path: a state set from the history (a copied run)
+    under another name for the same file would make it remove the best.ckpt it has just written."""
+    train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
+    slow = adam(lr=3e-5)  # accuracy climbs epoch by epoch
+    whole = fit(small_net(seed=3), train, val, slow, tmp_path / "whole", seed=3, trainer=epochs(3))
+    assert whole.best_epoch == 3  # the epoch after the kill improves on the best: ModelCheckpoint replaces best.ckpt
+    monkeypatch.chdir(tmp_path)
+    fit(small_net(seed=3), train, val, slow, Path("killed"), seed=3, trainer=epochs(2))
+    shutil.copytree("killed", "resumed")
+    resumed = fit(small_net(seed=3), train, val, slow, Path("resumed"), seed=3, trainer=epochs(3))
+    assert resumed.history == whole.history
+    best = [torch.load(d / "best.ckpt", weights_only=True) for d in (tmp_path / "whole", tmp_path / "resumed")]
+    assert all(torch.equal(best[0]["state_dict"][k], best[1]["state_dict"][k]) for k in best[0]["state_dict"])
 
 
 def test_resume_from_a_sparse_last_checkpoint_equals_the_uninterrupted_run(data, tmp_path) -> None:

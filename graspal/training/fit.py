@@ -125,16 +125,19 @@ def twin_of_selection(callback: L.Callback) -> str | None:
     return None
 
 
-def _selected_so_far(callbacks: list[L.Callback], history: list[dict], best: Path) -> None:
+def _selected_so_far(callbacks: list[L.Callback], history: list[dict]) -> None:
     """Set the state of :func:`selection`'s callbacks to where ``history`` left them. Lightning restores the
     same state from last.ckpt, except in a run directory that was copied or moved (its ModelCheckpoint then
-    keeps nothing but the old path) and in a last.ckpt written before these callbacks chose the epoch."""
+    keeps nothing but the old path) and in a last.ckpt written before these callbacks chose the epoch.
+    best.ckpt is named as ModelCheckpoint names it (its real, absolute directory): under another name for the
+    same file it would remove the best.ckpt it had just written."""
     top = best_row(history)
     score = torch.tensor(top["val_accuracy"], dtype=torch.get_default_dtype())
     for callback in callbacks:
         if isinstance(callback, ModelCheckpoint):
-            callback.best_k_models = {str(best): score}
-            callback.best_model_path = callback.kth_best_model_path = str(best)
+            best = str(Path(callback.dirpath) / f"{BEST}{callback.FILE_EXTENSION}")
+            callback.best_k_models = {best: score}
+            callback.best_model_path = callback.kth_best_model_path = best
             callback.best_model_score = callback.kth_value = score
         elif isinstance(callback, EarlyStopping):
             callback.best_score, callback.wait_count = score, history[-1]["epoch"] - top["epoch"]
@@ -249,7 +252,7 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
         load_weights(network, last)
     else:
         if stored:
-            _selected_so_far(chosen, stored, out_dir / f"{BEST}.ckpt")
+            _selected_so_far(chosen, stored)
         history = _train(network, train, val, config, seed, record, last if stored else None, lightning)
     write_metrics(out_dir, history)
     name = record["network"]["signature"].get("architecture", record["network"]["target"])
