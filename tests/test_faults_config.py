@@ -117,6 +117,7 @@ HYDRA_REFUSALS = {  # arguments -> what the line names
                                             ["callbacks=early_stopping", "Available options in 'callbacks': default,"
                                              " lr_monitor, model_summary; the train stage runs Lightning's"
                                              " EarlyStopping and ModelCheckpoint itself", "train.patience"]),
+    "the group option's old name": (["callbacks=none"], ["callbacks=none", "is now callbacks=default"]),
     "an override Hydra cannot parse": (["collect.trials=[1"], ["collect.trials=[1", "expected key=value"]),
     "a renamed option": (["train.epochs=3"], ["train.epochs: renamed trainer.max_epochs"]),
     "an unknown Trainer option": (["trainer.bogus=1"], ["trainer.bogus: unknown key", "+trainer.bogus=…"]),

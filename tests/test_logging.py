@@ -110,6 +110,8 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
      r"callbacks.stop: an EarlyStopping; the train stage stops early itself, .*: set train.patience"),
     ("+callbacks.best._target_=lightning.pytorch.callbacks.ModelCheckpoint +callbacks.best.monitor=val_accuracy"
      " +callbacks.best.mode=max", r"callbacks.best: a ModelCheckpoint on val_accuracy, max, every epoch, as the"),
+    ("+callbacks.mine._target_=lightning.pytorch.callbacks.ModelCheckpoint +callbacks.mine.dirpath=.",
+     r"callbacks.mine.dirpath='.': the train stage's own directory, where its best.ckpt and last.ckpt lie"),
 ])
 def test_bad_lightning_options_are_refused_before_any_work(tmp_path: Path, collected: Path, override: str,
                                                            message: str) -> None:

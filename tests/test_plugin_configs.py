@@ -63,8 +63,15 @@ def test_configstore_holds_the_dataclass_defaults(opt: PluginOption) -> None:
 @pytest.mark.parametrize("opt", OPTIONS, ids=IDS)
 def test_an_options_node_is_what_omegaconf_makes_of_its_dataclass(opt: PluginOption) -> None:
     """The node is read from the dataclass's fields (fast); OmegaConf's structured config is the reference."""
-    reference = OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(opt.config), dict(opt.values)))
-    assert schema.option_node(opt) == {"_target_": opt.target, **reference}
+    reference = {"_target_": opt.target,
+                 **OmegaConf.to_container(OmegaConf.merge(OmegaConf.structured(opt.config), dict(opt.values)))}
+    node = schema.option_node(opt)
+    assert node == reference and repr(node) == repr(reference)  # the same values, of the same types (1 ≠ 1.0 here)
+
+
+def test_an_options_values_naming_no_field_are_refused() -> None:
+    with pytest.raises(TypeError, match=r"network=conv3: values names dropuot, not options of ConvNetConfig"):
+        dataclasses.replace(next(o for o in OPTIONS if o.name == "conv3"), values={"dropuot": 0.5})
 
 
 def test_a_mandatory_option_is_stored_as_missing() -> None:

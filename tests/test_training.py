@@ -16,10 +16,10 @@ import shutil
 from pathlib import Path
 
 import lightning as L
-
 import numpy as np
 import pytest
 import torch
+from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 from omegaconf import OmegaConf
 
 from graspal.app.orchestrator import StageContext, make_fabric
@@ -27,7 +27,7 @@ from graspal.app.rundir import RunDir
 from graspal.app.schema import to_schema
 from graspal.app.stages.train import Train
 from graspal.core import artifacts
-from graspal.core.errors import ConfigError
+from graspal.core.errors import ConfigError, InputError
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
 from graspal.networks.conv import ConvNet
@@ -428,6 +428,17 @@ def test_a_resumed_run_keeps_the_epoch_lightnings_callbacks_chose(data, tmp_path
     continued = fit(resumed, train, val, adam(**flat), Path("resumed"), seed=4, trainer=epochs(10))
     assert continued.history == whole.history and (continued.best_epoch, continued.epochs_trained) == (1, 3)
     assert torch.load(tmp_path / "resumed" / "best.ckpt", weights_only=True)["graspal"]["history"][-1]["epoch"] == 1
+
+
+@pytest.mark.parametrize("callback, message", [
+    (lambda out: EarlyStopping(monitor="val_loss"), "an EarlyStopping; the train stage stops early itself"),
+    (lambda out: ModelCheckpoint(dirpath=out, monitor="val_loss"), "a ModelCheckpoint writing into the train stage's own"),
+], ids=["a second EarlyStopping", "a ModelCheckpoint in the stage's directory"])
+def test_fit_refuses_a_callback_that_would_undo_its_epoch_choice(data, tmp_path, callback, message: str) -> None:
+    with pytest.raises(InputError, match=message):
+        fit(small_net(), data["train"], data["val"], adam(), tmp_path, seed=0, trainer=epochs(1),
+            callbacks=[callback(tmp_path)])
+    assert not (tmp_path / "last.ckpt").exists()
 
 
 def test_a_copied_run_resumed_by_a_relative_path_keeps_each_better_epochs_best_ckpt(data, tmp_path,

@@ -142,6 +142,7 @@ _OWN_CALLBACKS = ("; the train stage runs Lightning's EarlyStopping and ModelChe
 INSTEAD = {  # group options a lightning-hydra-template user looks for, and what graspal has instead
     "callbacks/early_stopping": _OWN_CALLBACKS,
     "callbacks/model_checkpoint": _OWN_CALLBACKS,
+    "callbacks/none": "; callbacks=none is now callbacks=default (no callbacks beyond the train stage's own)",
 }
 
 

@@ -25,6 +25,7 @@ from graspal.app.plugins import PLUGIN_GROUPS, plugin_options
 from graspal.app.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, paths_inside, sections_of
 from graspal.app.stage import Stage, StageContext
 from graspal.core.errors import ConfigError, InputError, require
+from graspal.training.config import OWN_DIRECTORY
 
 log = logging.getLogger(__name__)
 
@@ -53,10 +54,14 @@ CALLBACK_DIR = "train"  # where a callback's relative paths lie (graspal.app.tra
 
 
 def check_callback_paths(cfg: DictConfig, root: Path) -> None:
-    """The ``callbacks`` group's paths (a ModelCheckpoint's ``dirpath``) lie in the run directory."""
+    """The ``callbacks`` group's paths (a ModelCheckpoint's ``dirpath``) lie in the run directory, but not in the
+    train stage's own directory itself (its best.ckpt and last.ckpt)."""
+    own = (root / CALLBACK_DIR).resolve()
     for name, node in (cfg.get("callbacks") or {}).items():
         if isinstance(node, Mapping):
-            paths_inside(node, f"callbacks.{name}", root / CALLBACK_DIR, root)
+            paths = paths_inside(node, f"callbacks.{name}", root / CALLBACK_DIR, root)
+            if "dirpath" in paths and Path(paths["dirpath"]).resolve() == own:
+                raise ConfigError(f"callbacks.{name}.dirpath={node['dirpath']!r}: {OWN_DIRECTORY}")
 
 
 def check_plugins(cfg: DictConfig) -> None:

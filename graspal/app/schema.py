@@ -17,7 +17,7 @@ from typing import Any, Iterable, Mapping, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from hydra.utils import get_class
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import Container, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from graspal.core.errors import ConfigError, require
@@ -144,6 +144,8 @@ def build(node: Any, path: str, **extra: Any) -> Any:
 
 def _plain(value: Any) -> Any:
     """``value`` with dataclasses as dicts and tuples as lists, as a config node holds them."""
+    if isinstance(value, Container):
+        return OmegaConf.to_container(value)
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, (list, tuple)):

@@ -111,7 +111,7 @@ def build_callbacks(nodes: Mapping[str, Any] | None, out: Path | None = None) ->
             callback = instantiate(node, **paths)
         except Exception as err:  # Hydra wraps the callback's own error
             raise ConfigError(f"callbacks.{name}: {str(err.__cause__ or err).strip().splitlines()[-1]}") from None
-        if (twin := twin_of_selection(callback)) is not None:
+        if (twin := twin_of_selection(callback, out)) is not None:
             raise ConfigError(f"callbacks.{name}: {twin}")
         callbacks.append(callback)
     return callbacks

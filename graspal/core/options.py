@@ -60,3 +60,7 @@ class PluginOption:
         require_help(self.help)
         if not dataclasses.is_dataclass(self.config):
             raise TypeError(f"{self.group}={self.name}: config must be a dataclass, not {self.config!r}")
+        fields = [f.name for f in dataclasses.fields(self.config)]
+        if unknown := sorted(set(self.values) - set(fields)):
+            raise TypeError(f"{self.group}={self.name}: values names {', '.join(unknown)}, not options of"
+                            f" {self.config.__qualname__}; expected some of {', '.join(fields)}")

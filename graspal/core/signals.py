@@ -4,7 +4,9 @@ running that could keep its work, and an exception raised there could be swallow
 lock's callback, or an atexit one: "Exception ignored"). While it works, a signal raises
 :class:`Interrupted`, which no stage catches, so finished work is kept and the command says how to resume;
 but where that exception could be lost (the signal lands inside the import machinery, as a stage loads a
-library, or it is raised in a callback whose exceptions Python ignores) the process ends at once too."""
+library, or it is raised in a callback whose exceptions Python ignores) the process ends at once too. Once
+the last exit callback has run, as the interpreter finalises, a signal is ignored: the command's own exit
+status stands (:func:`held_at_exit`)."""
 
 from __future__ import annotations
 

@@ -11,6 +11,9 @@ from graspal.core.options import option
 
 # The learning rate each paper trains with: RMSProp α = 1e-5 (001 §II-D), Adam α = 1e-4 (000 §IV-B).
 PAPER_LR = {"rmsprop": 1e-5, "adam": 1e-4}
+# A user's checkpoint callback may not write where the train stage's own best.ckpt and last.ckpt lie.
+OWN_DIRECTORY = ("the train stage's own directory, where its best.ckpt and last.ckpt lie; give the callback a folder"
+                 " of its own (dirpath=checkpoints)")
 
 
 @dataclass

@@ -47,7 +47,7 @@ from graspal.core.pool import Pool
 from graspal.core.progress import progress, show
 from graspal.core.samples import Samples
 from graspal.training.checkpoint import differences, load_checkpoint, load_weights, network_record
-from graspal.training.config import TrainConfig
+from graspal.training.config import OWN_DIRECTORY, TrainConfig
 from graspal.training.data import loader, subsample_frames
 from graspal.training.module import GraspModule, balance_weights
 from graspal.training.plot import plot_val_accuracy
@@ -112,16 +112,20 @@ def selection(out_dir: Path, patience: int) -> list[L.Callback]:
     return callbacks
 
 
-def twin_of_selection(callback: L.Callback) -> str | None:
+def twin_of_selection(callback: L.Callback, out_dir: Path | None = None) -> str | None:
     """Why ``callback`` cannot join :func:`selection`'s (None: it can): a second EarlyStopping would end a run
-    that a rerun then takes for unfinished (the history alone tells a finished run), and a ModelCheckpoint of
-    the same kind as best.ckpt's would share its state in last.ckpt."""
+    that a rerun then takes for unfinished (the history alone tells a finished run), a ModelCheckpoint of the
+    same kind as best.ckpt's would share its state in last.ckpt, and one writing into ``out_dir`` (the stage's
+    directory) could overwrite best.ckpt or last.ckpt."""
     if isinstance(callback, EarlyStopping):
         return ("an EarlyStopping; the train stage stops early itself, with Lightning's EarlyStopping on"
                 f" {MONITOR}: set train.patience (0: never)")
     if isinstance(callback, ModelCheckpoint) and callback.state_key == selection(Path("."), 0)[0].state_key:
         return (f"a ModelCheckpoint on {MONITOR}, max, every epoch, as the train stage's own best.ckpt; give it"
                 " another monitor or every_n_epochs, or take train/best.ckpt")
+    if (isinstance(callback, ModelCheckpoint) and out_dir is not None and callback.dirpath is not None
+            and Path(callback.dirpath) == Path(out_dir).resolve()):
+        return f"a ModelCheckpoint writing into {OWN_DIRECTORY}"
     return None
 
 
@@ -130,7 +134,8 @@ def _selected_so_far(callbacks: list[L.Callback], history: list[dict]) -> None:
     same state from last.ckpt, except in a run directory that was copied or moved (its ModelCheckpoint then
     keeps nothing but the old path) and in a last.ckpt written before these callbacks chose the epoch.
     best.ckpt is named as ModelCheckpoint names it (its real, absolute directory): under another name for the
-    same file it would remove the best.ckpt it had just written."""
+    same file it would remove the best.ckpt it had just written. (In a copied directory Lightning then sets
+    ``best_model_path`` back to the old directory's file, which nothing here reads.)"""
     top = best_row(history)
     score = torch.tensor(top["val_accuracy"], dtype=torch.get_default_dtype())
     for callback in callbacks:
@@ -236,7 +241,7 @@ def fit(network: nn.Module, train: Samples, val: Samples, config: TrainConfig, o
     for samples, what in ((train, "fit: the training samples"), (val, "fit: the validation samples")):
         samples.require_depth_size(network.input_size, what)
     for callback in callbacks:
-        if (twin := twin_of_selection(callback)) is not None:
+        if (twin := twin_of_selection(callback, out_dir)) is not None:
             raise InputError(f"fit: callback {type(callback).__name__}: {twin}")
     chosen = selection(out_dir, config.patience)
     lightning = build_trainer(trainer, loggers, [*callbacks, *chosen, Epochs(out_dir, config)], out_dir)
