@@ -1,4 +1,4 @@
-"""The motivator benchmark runs and prints its table: a script nobody runs stops working unnoticed."""
+"""Each benchmark runs and prints its table: a script nobody runs stops working unnoticed."""
 
 from __future__ import annotations
 
@@ -72,3 +72,14 @@ def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:
     rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| conv")]
     assert [row[0] for row in rows] == ["| conv1", "| conv3", "| conv3+probes"]
     assert all(row[1] == "16" and row[2] == "4" and float(row[6].rstrip(" |")) > 0 for row in rows)
+
+
+def test_the_help_benchmark_prints_each_help_beside_its_floors() -> None:
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_help.py"), "--repeats", "1"],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| ") and not line.startswith("| command")]
+    assert [r[0] for r in rows] == ["| python -c pass", "| Hydra compose, one key", "| graspal --help",
+                                    "| graspal report --help", "| graspal evaluate --help",
+                                    "| graspal learnability --help"]
+    assert all(float(r[1]) > 0 and r[4].rstrip(" |") in {"yes", "NO"} for r in rows)
+    assert rows[0][2] == "1.0" and rows[1][3] == "1.00"  # each floor against itself

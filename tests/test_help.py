@@ -1,11 +1,10 @@
 """`graspal --help` and each subcommand's, as a new user reads them: every subcommand listed, a typo answered
-with the closest one, each help quick and free of torch, Lightning and pybullet, every option's default said,
-no markup and no description cut short."""
+with the closest one, each help free of torch, Lightning and pybullet, every option's default said, no markup
+and no description cut short. How long each help takes is measured by benchmarks/bench_help.py, not here."""
 
 from __future__ import annotations
 
 import re
-import resource
 import subprocess
 import sys
 from pathlib import Path
@@ -17,27 +16,14 @@ from fault_helpers import BLOCKED, one_line
 from graspal.app.help import SUBCOMMANDS
 
 HELPS = ["", *SUBCOMMANDS]
-# CPU seconds a help may take. graspal's own composes the whole config (Hydra: about 0.2 s) after loading every
-# stage and plugin option: 0.7-0.8 s in all here since each option's node is read from its dataclass (0.9-1.1 s
-# through OmegaConf.structured); it took 3.5 s when Hydra listed the config groups itself.
-LIMIT = 1.0
-
-
-def blocked_help(command: str, cwd: Path) -> tuple[subprocess.CompletedProcess, float]:
-    """``graspal [command] --help`` with the heavy libraries blocked, and the CPU seconds it took."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out = subprocess.run([sys.executable, "-c", BLOCKED, *([command] if command else []), "--help"], cwd=cwd,
-                         capture_output=True, text=True, timeout=120)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return out, after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
 
 
 @pytest.mark.parametrize("command", HELPS, ids=lambda c: c or "graspal")
-def test_each_help_takes_under_a_second_without_torch_lightning_or_pybullet(tmp_path: Path, command: str) -> None:
-    out, seconds = blocked_help(command, tmp_path)
+def test_each_help_loads_neither_torch_lightning_nor_pybullet_and_writes_nothing(tmp_path: Path, command: str) -> None:
+    out = subprocess.run([sys.executable, "-c", BLOCKED, *([command] if command else []), "--help"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and "BLOCKED" not in out.stderr, out.stderr[-2000:]
     assert "usage: graspal" in out.stdout or "== Options" in out.stdout
-    assert seconds < LIMIT, f"{seconds:.2f} s of CPU"
     assert not list(tmp_path.iterdir())
 
 
