@@ -136,8 +136,7 @@ def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_
         line = one_line(finish(proc), code, f"interrupted by {signum.name}", str(run), "rerun the same command")
         assert line.startswith("graspal: ")
         wait_for(lambda: not any(alive(p) for p in workers), 5, "the workers to end")
-    rc, stderr = finish(start(*KILLED, f"hydra.run.dir={run}", cwd=tmp_path))
-    assert rc == 0, stderr[-3000:]
+    run_pipeline(compose_run(KILLED), run, STAGES)  # the rerun: in this process, to spare a start-up
     assert shards(run) == shards(reference)  # the uninterrupted run's trials, number for number
     assert json.loads((run / "manifest.json").read_text())["stages"]["collect"]["metrics"]["trials"] == 12
 

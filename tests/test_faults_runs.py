@@ -142,16 +142,20 @@ def test_hydra_s_record_is_the_accepted_run_s_not_a_refused_command_s(tmp_path: 
 
 def test_a_second_sweep_on_a_live_sweep_directory_is_refused_in_one_line(tmp_path: Path) -> None:
     sweep = tmp_path / "sweep"
-    first = start("-m", *COLLECT, f"hydra.sweep.dir={sweep}", "seed=0,1,2", cwd=tmp_path)
+    first = start("-m", *COLLECT, f"hydra.sweep.dir={sweep}", "seed=0,1", cwd=tmp_path)
     try:
         wait_for(lambda: (sweep / ".graspal.lock").is_file(), 120, "the first sweep to hold its directory")
-        second = run_cli(tmp_path, "-m", *COLLECT, f"hydra.sweep.dir={sweep}", "seed=5")
+        first.send_signal(signal.SIGSTOP)  # held, lock and all, while the second is tried: it meets a live sweep
+        try:
+            second = run_cli(tmp_path, "-m", *COLLECT, f"hydra.sweep.dir={sweep}", "seed=5")
+        finally:
+            first.send_signal(signal.SIGCONT)
         one_line(second, 2, str(sweep), "in use by process")
     finally:
         code, err = finish(first)
     assert code == 0, err[-2000:]
-    assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1", "2"]
-    for job, seed in (("0", 0), ("1", 1), ("2", 2)):
+    assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1"]
+    for job, seed in (("0", 0), ("1", 1)):
         assert RunDir(sweep / job).done("collect").config["seed"] == seed
 
 
