@@ -1,6 +1,7 @@
 """Fault suite, real processes and signals: two processes on one run directory, a killed or interrupted
 2-worker collect (no worker left behind, a rerun gives the uninterrupted trials number for number), a killed
-query resuming to the uninterrupted curve, a full disk and a read-only directory."""
+query resuming to the uninterrupted curve, a report telling a running job from a stopped one, a full disk and a
+read-only directory."""
 
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ from test_pybullet_backend import fingerprint
 
 from graspal.app.cli import STAGES
 from graspal.app.orchestrator import run_pipeline
+from graspal.app.report.runs import load_sweep
 from graspal.app.rundir import LOCK
 from graspal.core import artifacts
 from graspal.recording import read_trials, scan
@@ -160,6 +162,26 @@ def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path,
     first.wait()
     run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), run, STAGES)
     assert curve_of(run) == curve_of(reference)
+
+
+def test_a_report_tells_a_running_job_from_a_stopped_one(tmp_path: Path, collected: Path) -> None:
+    """A sweep's report while one job's query works (held by SIGSTOP, lock and all), then once it was killed."""
+    done, job = tmp_path / "0", tmp_path / "1"
+    run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), done, STAGES)
+    proc = start(*QUERY, f"from_run={collected}", f"hydra.run.dir={job}", cwd=tmp_path)
+    try:
+        wait_for(lambda: (job / "query" / "state.pt").is_file(), 120, "the query's first state")
+        proc.send_signal(signal.SIGSTOP)
+        running = load_sweep([done, job])
+        assert [(p.path, p.status) for p in running.problems] == [(job, "running")]
+        assert f"process {proc.pid} is working in it" in running.problems[0].reason
+        assert [r.job.path for r in running.query] == [done]
+    finally:
+        kill(proc, signal.SIGKILL)
+        proc.wait()
+    (stopped,) = load_sweep([done, job]).problems
+    assert (stopped.path, stopped.status) == (job, "stopped")
+    assert "stage query began and did not end" in stopped.reason and "rerun its command" in stopped.reason
 
 
 def in_namespace(script: str, cwd: Path) -> tuple[int, str]:

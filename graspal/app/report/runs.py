@@ -188,7 +188,8 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
     *partial*: a curve with fewer queries than the longest; left out of every comparison.
     *failed*: a job whose manifest records why it failed, or a file that cannot be read, with the reason.
     *running*: a process holds the job's directory (its files are not read). *stopped*: a stage began and
-    never ended, and no process holds the directory (killed): rerunning its command resumes it.
+    never ended, and no process holds the directory (killed): rerunning its command resumes it; that stage's
+    files are not read.
     """
     dirs = [Path(d) for d in run_dirs]
     files = (CURVE, METRICS, NOVEL_OBJECTS)
@@ -216,7 +217,7 @@ def load_sweep(run_dirs: Sequence[Path]) -> Sweep:
             if expected and not failures and not a.of_run(d).is_file():
                 problems.append(Problem(d, "missing", f"no {a.stage}/{a.name}"))
         for a, load, into in ((CURVE, _load_query, query), (METRICS, _load_train, train)):
-            if a.of_run(d).is_file():
+            if a.of_run(d).is_file() and a.stage not in stopped:  # a stopped stage's files are cut short
                 try:
                     into.append(load(d))
                 except InputError as err:
