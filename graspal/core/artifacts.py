@@ -468,7 +468,7 @@ def read_novel_objects(train_dir: Path, split: str = "test") -> tuple[ObjectRow,
 
 @dataclass(frozen=True)
 class CurveRow:
-    """Test accuracy after a query, with the query's measured times (time.perf_counter, seconds)."""
+    """Test accuracy after a query, with the query's measured times (seconds of graspal.core.clock)."""
 
     query: int  # 0: the network trained on the initial L, before any query
     labelled: int  # |L| after this query

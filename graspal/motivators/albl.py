@@ -51,11 +51,11 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import time
 from typing import Any, Mapping
 
 import torch
 
+from graspal.core.clock import device_clock
 from graspal.core.pool import Candidates
 from graspal.motivators.bandit import Exp4
 from graspal.motivators.base import Motivator, QueryContext
@@ -63,12 +63,6 @@ from graspal.motivators.common import predict
 from graspal.motivators.config import ALBLConfig, FLOOR
 from graspal.networks.base import GraspNetwork
 
-
-def _clock(device: torch.device) -> float:
-    """time.perf_counter after the device's queued work is done (CUDA runs asynchronously)."""
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-    return time.perf_counter()
 
 
 def iw_accuracy(right: bool, q: float, candidates: int) -> float:
@@ -193,13 +187,13 @@ class ActiveLearningByLearning:
         for j, arm in enumerate(self.arms):
             if self.config.advice == "drawn" and j != k:
                 continue
-            start = _clock(device)
+            start = device_clock(device)
             scores = arm.scores(network, context)
             if tuple(scores.shape) != (len(context.candidates.index),) or not bool(torch.isfinite(scores).all()):
                 raise RuntimeError(f"motivator albl: arm {self.names[j]} gave {tuple(scores.shape)} scores, "
                                    f"expected {len(context.candidates.index)} finite ones")
             picks[j] = int(torch.argmax(scores))  # x*, as the query loop takes it
-            self.costs[j] = _clock(device) - start
+            self.costs[j] = device_clock(device) - start
         return picks
 
     def _previous(self, network: GraspNetwork) -> torch.nn.Module:

@@ -29,6 +29,7 @@ import torch
 import torch.nn.functional as F
 
 from graspal.core.artifacts import CurveRow, write_curve
+from graspal.core.clock import device_clock
 from graspal.core.errors import require
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
@@ -36,7 +37,7 @@ from graspal.motivators.base import Motivator
 from graspal.networks.conv import ConvNet
 from graspal.networks.stacked import StackedConvNet, episode_optimizer_state, stacked_optimizer_state
 from graspal.query.config import QueryConfig
-from graspal.query.loop import Episode, device_clock
+from graspal.query.loop import Episode
 from graspal.query.state import load_batch, save_batch, save_state
 from graspal.training.step import optimizer, require_finite_weights
 

@@ -9,7 +9,8 @@ the novel-object test accuracy — until |L| = ``budget``.
 
 Times of each query (curve.csv): ``selection_s`` is the motivator's scoring and argmax alone (000's
 CT); ``robot_s`` the source's drawing of U_s, U_e and its answer (live: scene, rendering, trial);
-``update_s`` the network's update. A motivator with ``notes()`` adds its notes on each query (ALBL: its arm).
+``update_s`` the network's update; each in seconds the process ran, time it was stopped left out
+(graspal.core.clock). A motivator with ``notes()`` adds its notes on each query (ALBL: its arm).
 
 Randomness: ``numpy.random.SeedSequence(seed)`` spawns three streams: a numpy Generator for L,
 U_s and U_e; a torch Generator for the motivator (QueryContext.generator); a torch Generator for
@@ -21,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import time
 from pathlib import Path
 from typing import Any, Callable, Protocol, Sequence
 
@@ -29,6 +29,7 @@ import numpy as np
 import torch
 
 from graspal.core.artifacts import CurveRow, write_curve
+from graspal.core.clock import device_clock
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
 from graspal.motivators.base import Motivator, QueryContext, UpdateRule
@@ -66,12 +67,6 @@ def choose(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> 
         raise RuntimeError(f"motivator {name}: {bad} scores are not finite")
     return int(torch.argmax(scores))
 
-
-def device_clock(device: torch.device) -> float:
-    """time.perf_counter after the device's queued work is done (CUDA runs asynchronously)."""
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-    return time.perf_counter()
 
 
 def episode_settings(network: GraspNetwork, motivator: Motivator, name: str, config: QueryConfig, seed: int,

@@ -9,7 +9,9 @@ Run from the repository root with the project installed (`make setup`). Each epi
 one core of ``--cores`` with one torch thread (DESIGN §12), run in ``outputs/takahashi2018/full/<name>/<seed>``
 (a stopped episode resumes from its state.pt there). A finished episode's ``manifest.json``,
 ``query/curve.csv`` and ``query/summary.json`` are copied to ``episodes/<name>/<seed>/``, its manifest
-marked with graspal's commit and the dataset's digest; no state, no dataset is committed.
+marked with graspal's commit and the dataset's digest; no state, no dataset is committed. The committed episodes
+``RETIME`` names are rerun from scratch in ``outputs/takahashi2018/full/retime/`` and replace their committed
+files only where the curve repeats the committed one to the last bit (all but its times).
 
 The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic on one kind of CPU, about 7
 minutes), and must be the one ``dataset.json`` names, which every committed episode ran on: bitwise, or, on
@@ -24,6 +26,7 @@ uncommitted changes to graspal/, conf/ or pyproject.toml).
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import queue
@@ -54,6 +57,14 @@ MOTIVATORS = {
 ALBL = {"albl_t1": ["motivator=albl", "motivator.query_time=1"],
         "albl_t30": ["motivator=albl", "motivator.query_time=30"]}
 CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of Takahashi et al.'s Tables I and II
+# Committed episodes whose measured times include a stop of their process (SIGSTOP, to time other work quietly)
+# from before graspal.core.clock left stops out: each is rerun from scratch, and replaces the committed one only where
+# its curve is the same to the last bit but for the times. A stop in CT moves ALC(Q_t): rerun first; one in the
+# update changes only Table II's update column: rerun once the 60 are in.
+RETIME = {("ee", 2): (True, "query 745's CT holds a 295 s stop"),
+          **{(name, seed): (False, "its update times hold stops (1,281 to 5,051 s an episode)")
+             for name, seed in [("me", 2), ("me", 3), ("medo", 2), ("medo", 3), ("mein", 2), ("random", 1)]}}
+SAME = ("query", "labelled", "accuracy", "index", "label")  # the columns a rerun must repeat exactly
 
 
 def episodes() -> list[tuple[str, int, list[str]]]:
@@ -64,6 +75,20 @@ def episodes() -> list[tuple[str, int, list[str]]]:
 
 def committed(name: str, seed: int) -> bool:
     return (EPISODES / name / str(seed) / "query" / "curve.csv").is_file()
+
+
+def retimed(name: str, seed: int) -> bool:
+    return "retimed" in json.loads((EPISODES / name / str(seed) / "manifest.json").read_text())["provenance"]
+
+
+def queue_of_work() -> list[tuple[str, int, list[str]]]:
+    """The episodes not committed and the reruns RETIME asks for, in the order they run."""
+    every = episodes()
+    missing = [e for e in every if not committed(e[0], e[1])]
+    rerun = [e for e in every if e[:2] in RETIME and committed(e[0], e[1]) and not retimed(e[0], e[1])]
+    first = [e for e in rerun if RETIME[e[:2]][0]]
+    core = [e for e in missing if e[0] in MOTIVATORS]
+    return first + core + [e for e in rerun if e not in first] + [e for e in missing if e not in core]
 
 
 def commit_of_graspal() -> str:
@@ -114,9 +139,17 @@ def one_thread() -> dict[str, str]:
     return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
+def columns(curve: Path) -> list[tuple[str, ...]]:
+    with curve.open() as f:
+        return [tuple(row[c] for c in SAME) for row in csv.DictReader(f)]
+
+
 def run(name: str, seed: int, overrides: list[str], core: int, digest: str, commit: str) -> None:
-    """Run (or resume) one episode on ``core``, then copy what the report reads into episodes/."""
-    out = RUNS / name / str(seed)
+    """Run (or resume) one episode on ``core``, then copy what the report reads into episodes/ (a rerun of RETIME:
+    only if its curve repeats the committed one)."""
+    target = EPISODES / name / str(seed)
+    rerun = committed(name, seed)
+    out = RUNS / "retime" / name / str(seed) if rerun else RUNS / name / str(seed)
     command = ["taskset", "-c", str(core), "graspal", "+experiment=takahashi2018", "stages=[query]",
                f"from_run={DATA}", f"seed={seed}", *overrides, f"hydra.run.dir={out}"]
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
@@ -124,14 +157,21 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     if done.returncode != 0:
         print(f"sweep: {name} seed {seed} failed ({done.returncode}); see {RUNS}/{name}-{seed}.log", flush=True)
         return
-    target = EPISODES / name / str(seed)
+    provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
+    if rerun:
+        if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
+            print(f"sweep: {name} seed {seed} rerun in {out} is not the committed episode (its {', '.join(SAME)}"
+                  " differ): the committed one is kept; find out why before going on", flush=True)
+            return
+        before = json.loads((target / "manifest.json").read_text())["provenance"]
+        provenance["retimed"] = f"{RETIME[name, seed][1]} (run at {before['graspal_commit']}); the same curve rerun"
     (target / "query").mkdir(parents=True, exist_ok=True)
     for part in ("query/curve.csv", "query/summary.json"):
         shutil.copy(out / part, target / part)
     manifest = json.loads((out / "manifest.json").read_text())
     record = manifest["stages"]["query"]
     record["inputs"] = {"train": str(TRAIN.relative_to(ROOT))}  # the committed asymptote, not outputs/
-    manifest["provenance"] = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
+    manifest["provenance"] = provenance
     (target / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
 
@@ -167,10 +207,10 @@ def main() -> None:
     if args.report_only:
         return report()
     digest, commit = dataset(), commit_of_graspal()
-    missing = [e for e in episodes() if not committed(e[0], e[1])]
-    todo = missing[: args.max]
-    print(f"sweep: {len(episodes()) - len(missing)} of {len(episodes())} episodes committed, {len(todo)} to run on "
-          f"cores {args.cores}", flush=True)
+    missing = sum(not committed(n, s) for n, s, _ in episodes())
+    todo = queue_of_work()[: args.max]
+    print(f"sweep: {len(episodes()) - missing} of {len(episodes())} episodes committed; {len(todo)} to run on cores"
+          f" {args.cores}, {sum(committed(n, s) for n, s, _ in todo)} of them reruns to retime", flush=True)
     RUNS.mkdir(parents=True, exist_ok=True)
     work: queue.Queue = queue.Queue()
     for episode in todo:
