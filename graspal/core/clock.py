@@ -8,7 +8,9 @@ while a process is stopped none of its threads runs, so no CPU time passes. (A p
 its heartbeat is late uses CPU time all the while; one that sleeps or waits on a device keeps beating.) The
 gap, less one tick, is taken off every later reading, so a stop costs a timed interval at most ``TICK``.
 Time the whole machine spends suspended is not counted by ``time.perf_counter`` (Linux: CLOCK_MONOTONIC)
-in the first place.
+in the first place. What would read as a stop is a call that waits for over ``GAP`` holding Python's GIL (so no
+heartbeat) and using no CPU: torch releases the GIL as it waits on a device (``torch.cuda.synchronize`` since
+2.x), as Python does in its sleeps and its reads.
 """
 
 from __future__ import annotations
