@@ -144,9 +144,9 @@ def columns(curve: Path) -> list[tuple[str, ...]]:
         return [tuple(row[c] for c in SAME) for row in csv.DictReader(f)]
 
 
-def run(name: str, seed: int, overrides: list[str], core: int, digest: str, commit: str) -> None:
+def run(name: str, seed: int, overrides: list[str], core: int, digest: str, commit: str) -> bool:
     """Run (or resume) one episode on ``core``, then copy what the report reads into episodes/ (a rerun of RETIME:
-    only if its curve repeats the committed one)."""
+    only if its curve repeats the committed one); whether it was copied in."""
     target = EPISODES / name / str(seed)
     rerun = committed(name, seed)
     out = RUNS / "retime" / name / str(seed) if rerun else RUNS / name / str(seed)
@@ -156,13 +156,13 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
         done = subprocess.run(command, env=one_thread(), stdout=log, stderr=subprocess.STDOUT)
     if done.returncode != 0:
         print(f"sweep: {name} seed {seed} failed ({done.returncode}); see {RUNS}/{name}-{seed}.log", flush=True)
-        return
+        return False
     provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
     if rerun:
         if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
             print(f"sweep: {name} seed {seed} rerun in {out} is not the committed episode (its {', '.join(SAME)}"
                   " differ): the committed one is kept; find out why before going on", flush=True)
-            return
+            return False
         before = json.loads((target / "manifest.json").read_text())["provenance"]
         provenance["retimed"] = f"{RETIME[name, seed][1]} (run at {before['graspal_commit']}); the same curve rerun"
     (target / "query").mkdir(parents=True, exist_ok=True)
@@ -173,6 +173,7 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     record["inputs"] = {"train": str(TRAIN.relative_to(ROOT))}  # the committed asymptote, not outputs/
     manifest["provenance"] = provenance
     (target / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return True
 
 
 def report() -> None:
@@ -223,7 +224,9 @@ def main() -> None:
                 name, seed, overrides = work.get_nowait()
             except queue.Empty:
                 return
-            run(name, seed, overrides, core, digest, commit)
+            if not run(name, seed, overrides, core, digest, commit):  # a failure is likely every episode's
+                print(f"sweep: core {core} stops; rerun the sweep once that is fixed", flush=True)
+                return
             with lock:
                 finished[0] += 1
                 hours = (time.monotonic() - start) / 3600
