@@ -47,8 +47,10 @@ def timed(work: str, stop: signal.Signals | None, threads: int = 1) -> tuple[flo
     """Run ``work`` in a child, stopped with ``stop`` for STOP seconds 0.3 s into it: the child's clock and wall
     seconds and stops seen, and the seconds the parent held it stopped."""
     env = {**os.environ, "OMP_NUM_THREADS": str(threads)}
+    # a process group of its own: the kernel discards SIGTSTP sent to an orphaned group (as pytest's may be, run
+    # from a script), where a shell's Ctrl-Z reaches its foreground group
     child = subprocess.Popen([sys.executable, "-c", CHILD.format(work=work)], stdout=subprocess.PIPE, text=True,
-                             env=env)
+                             env=env, process_group=0)
     assert child.stdout is not None and child.stdout.readline().strip() == "ready"
     held = 0.0
     if stop is not None:
@@ -67,7 +69,7 @@ def timed(work: str, stop: signal.Signals | None, threads: int = 1) -> tuple[flo
 @pytest.mark.parametrize(("stop", "threads"), [(signal.SIGSTOP, 1), (signal.SIGTSTP, 2)],
                          ids=["SIGSTOP-1-thread", "SIGTSTP-2-threads"])
 def test_a_stop_in_the_midst_of_computing_is_left_out(stop: signal.Signals, threads: int) -> None:
-    clock, wall, stopped, held = timed("compute(1.0)", stop, threads)
+    clock, wall, stopped, held = timed(f"compute({threads})", stop, threads)  # a second of wall time or more
     assert wall > held + 0.3  # the child was stopped while it computed
     assert abs((wall - clock) - held) < TICK + 0.05, (clock, wall, held)
     assert stopped == pytest.approx(wall - clock, abs=1e-3)
