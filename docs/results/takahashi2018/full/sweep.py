@@ -58,12 +58,15 @@ ALBL = {"albl_t1": ["motivator=albl", "motivator.query_time=1"],
         "albl_t30": ["motivator=albl", "motivator.query_time=30"]}
 CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of Takahashi et al.'s Tables I and II
 # Committed episodes whose measured times include a stop of their process (SIGSTOP, to time other work quietly)
-# from before graspal.core.clock left stops out: each is rerun from scratch, and replaces the committed one only where
-# its curve is the same to the last bit but for the times. A stop in CT moves ALC(Q_t): rerun first; one in the
-# update changes only Table II's update column: rerun once the 60 are in.
+# from before graspal.core.clock left stops out, or a core shared with other work: each is rerun from scratch,
+# and replaces the committed one only where its curve is the same to the last bit but for the times. A stop in
+# CT moves ALC(Q_t): rerun first; one in the update changes only Table II's update column: rerun once the 60 are
+# in (as is a shared core's few seconds of CT).
 RETIME = {("ee", 2): (True, "query 745's CT holds a 295 s stop"),
           **{(name, seed): (False, "its update times hold stops (1,281 to 5,051 s an episode)")
-             for name, seed in [("me", 2), ("me", 3), ("medo", 2), ("medo", 3), ("mein", 2), ("random", 1)]}}
+             for name, seed in [("me", 2), ("me", 3), ("medo", 2), ("medo", 3), ("mein", 2), ("random", 1)]},
+          ("mein", 3): (False, "queries 464-587 ran on a core shared with tests (their times about 2x), query 351's"
+                               " update holds a 10 s stop")}
 SAME = ("query", "labelled", "accuracy", "index", "label")  # the columns a rerun must repeat exactly
 
 
