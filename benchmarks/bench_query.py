@@ -239,8 +239,10 @@ def lockstep(args: argparse.Namespace, gflops: float, threads: int) -> None:
           + ", ".join(equal))
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def arguments(description: str) -> argparse.ArgumentParser:
+    """The sizes of one query (000's by default) and how to time it: this benchmark's options, and
+    bench_clock.py's."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--threads", type=int, default=torch.get_num_threads(), help="torch intra-op threads")
     parser.add_argument("--repeats", type=int, default=5, help="timed calls per part (medians)")
     parser.add_argument("--labelled", type=int, default=200, help="|L| (past the minibatch: 128 of L per step)")
@@ -254,7 +256,11 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=160, help="depth image width, px")
     parser.add_argument("--episodes", type=int, nargs="+", default=[1, 5, 10], help="E of the lockstep rows")
     parser.add_argument("--seconds", type=float, default=2.0, help="time for the matmul rate (10 windows)")
-    args = parser.parse_args()
+    return parser
+
+
+def main() -> None:
+    args = arguments(__doc__.splitlines()[0]).parse_args()
     rates = {}
     for threads in sorted({1, args.threads}):  # each thread count's floor at its own matmul rate
         torch.set_num_threads(threads)

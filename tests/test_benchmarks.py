@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import csv
+import re
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from conftest import REPO
 from graspal.app.report.ct import read_ct
@@ -63,6 +66,19 @@ def test_the_query_benchmark_prints_each_part_beside_its_floor() -> None:
         assert f"| E = {e}: update, per episode" in names and f"| E = {e}: test accuracy, per episode" in names
     assert "| alone: update" in names
     assert "equal its update alone to the last bit: E = 1: yes, E = 3: yes" in out  # one thread: bitwise
+
+
+def test_the_clock_benchmark_prints_each_part_with_the_heartbeat_stopped_and_beating() -> None:
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_clock.py"), "--threads", "1",
+                          "--repeats", "1", "--labelled", "20", "--minibatch", "16", "--steps", "2", "--test", "40",
+                          "--subset", "16", "--evaluation", "4", "--batch", "16", "--height", "60", "--width", "80"],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| ") and not line.startswith("| part")]
+    assert [r[0] for r in rows] == ["| update", "| test accuracy", "| selection (ME)"]
+    for r in rows:
+        off, on, ratio = float(r[1]), float(r[2]), float(r[3].rstrip(" |"))
+        assert off > 0 and on > 0 and ratio == pytest.approx(on / off, rel=0.1)  # the ms rounded to 0.1
+    assert re.search(r"The heartbeat's own CPU while the process sleeps: \d+\.\d\d ms a second", out)
 
 
 def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:

@@ -37,16 +37,23 @@ class Clock:
         self.stopped = 0.0  # seconds of stops seen so far
         self._lock = threading.Lock()
         self._wall, self._cpu = time.perf_counter(), time.process_time()
-        self._beating = False
+        self._halt, self._beating = threading.Event(), False
 
     def now(self) -> float:
         """time.perf_counter less every stop seen so far (the heartbeat starts with the first reading)."""
         if not self._beating:
             with self._lock:
                 start, self._beating = not self._beating, True
-            if start:
-                threading.Thread(target=self._beat, name="graspal-clock", daemon=True).start()
+                if start:  # no heartbeat saw the time since the last reading: it is not a gap
+                    self._wall, self._cpu = time.perf_counter(), time.process_time()
+                    threading.Thread(target=self._beat, args=(self._halt,), name="graspal-clock", daemon=True).start()
         return self._read()
+
+    def halt(self) -> None:
+        """Stop the heartbeat; the next reading starts another (benchmarks/bench_clock.py: what it costs)."""
+        with self._lock:
+            self._halt.set()
+            self._halt, self._beating = threading.Event(), False
 
     def _read(self) -> float:
         with self._lock:
@@ -57,9 +64,8 @@ class Clock:
             self._wall, self._cpu = wall, cpu
             return wall - self.stopped
 
-    def _beat(self) -> None:
-        while True:
-            time.sleep(TICK)
+    def _beat(self, halt: threading.Event) -> None:
+        while not halt.wait(TICK):
             self._read()
 
 
