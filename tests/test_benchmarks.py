@@ -8,8 +8,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from conftest import REPO
 from graspal.app.report.ct import read_ct
 
@@ -77,7 +75,8 @@ def test_the_clock_benchmark_prints_each_part_with_the_heartbeat_stopped_and_bea
     assert [r[0] for r in rows] == ["| update", "| test accuracy", "| selection (ME)"]
     for r in rows:
         off, on, ratio = float(r[1]), float(r[2]), float(r[3].rstrip(" |"))
-        assert off > 0 and on > 0 and ratio == pytest.approx(on / off, rel=0.1)  # the ms rounded to 0.1
+        assert off > 0 and on > 0  # the ratio is of the times before they were rounded to 0.05 ms either way
+        assert abs(ratio - on / off) <= 0.0005 + 0.05 * (1 / off + on / off**2)
     assert re.search(r"The heartbeat's own CPU while the process sleeps: \d+\.\d\d ms a second", out)
 
 

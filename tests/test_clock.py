@@ -90,16 +90,20 @@ def test_a_process_never_stopped_reads_the_wall_clock(work: str) -> None:
     assert stopped == 0.0 and clock == pytest.approx(wall, abs=0.01)
 
 
-def test_a_forked_child_starts_its_own_clock() -> None:
+def test_a_forked_child_starts_a_heartbeat_of_its_own_and_keeps_the_stops_seen() -> None:
     clock, wall, stopped, held = timed(textwrap.dedent("""
+        compute(1.0)  # stopped in here
+        seen = CLOCK.stopped
         pid = os.fork()
-        if pid == 0:  # the child: no heartbeat inherited, its own CPU time, a clock that reads
+        if pid == 0:  # the child: no heartbeat inherited, its own CPU time, the parent's stops kept
+            import threading
             start = CLOCK.now()
+            beats = [t for t in threading.enumerate() if t.name == "graspal-clock"]
             compute(0.2)
-            os._exit(0 if CLOCK.stopped == 0.0 and CLOCK.now() - start > 0.15 else 1)
+            os._exit(0 if len(beats) == 1 and CLOCK.stopped == seen and CLOCK.now() - start > 0.15 else 1)
         assert os.waitpid(pid, 0)[1] == 0
-    """), None)
-    assert stopped == 0.0 and clock == pytest.approx(wall, abs=0.01)
+    """), signal.SIGSTOP)
+    assert stopped > 0 and abs((wall - clock) - held) < TICK + 0.05, (clock, wall, held)
 
 
 def test_gaps_are_told_apart_from_ticks() -> None:
@@ -134,7 +138,7 @@ def test_a_query_stopped_as_its_motivator_scores_records_only_the_scoring(tmp_pa
     rows = read_curve(tmp_path)[1:]
     assert len(rows) == 6
     scoring = [r.selection_s for r in rows]  # SCORING of CPU each, more on a busy machine: the stopped one too
-    assert min(scoring) >= SCORING - 0.01 and max(scoring) - min(scoring) < STOP / 4, scoring
+    assert min(scoring) >= SCORING - TICK - 0.03 and max(scoring) - min(scoring) < STOP / 4, scoring
     assert all(r.update_s < 1.0 and r.robot_s < 1.0 for r in rows)
 
 

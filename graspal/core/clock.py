@@ -6,11 +6,12 @@ A heartbeat thread reads the wall clock and the process's CPU time every ``TICK`
 ``GAP`` between two readings in which the process used under a quarter of the gap in CPU time is a stop:
 while a process is stopped none of its threads runs, so no CPU time passes. (A process that computes while
 its heartbeat is late uses CPU time all the while; one that sleeps or waits on a device keeps beating.) The
-gap, less one tick, is taken off every later reading, so a stop costs a timed interval at most ``TICK``.
+gap, less one tick, is taken off every later reading, so a timed interval with a stop in it reads within about a
+tick of the time it ran (the heartbeat's last reading before the stop, and its first after, are that far off).
 Time the whole machine spends suspended is not counted by ``time.perf_counter`` (Linux: CLOCK_MONOTONIC)
 in the first place. What would read as a stop is a call that waits for over ``GAP`` holding Python's GIL (so no
-heartbeat) and using no CPU: torch releases the GIL as it waits on a device (``torch.cuda.synchronize`` since
-2.x), as Python does in its sleeps and its reads.
+heartbeat) and using no CPU: CUDA's default wait for a device spins (using CPU), recent torch releases the GIL
+in ``torch.cuda.synchronize``, and Python releases it in its sleeps and its reads.
 """
 
 from __future__ import annotations
@@ -29,12 +30,12 @@ class Clock:
     """Seconds that pass while this process runs (or waits), not while it is stopped."""
 
     def __init__(self) -> None:
-        self.reset()
-
-    def reset(self) -> None:
-        """No stop seen and no heartbeat yet (also a forked child's start: it has no heartbeat thread, CPU
-        time of its own, and perhaps a lock that was held as it forked)."""
         self.stopped = 0.0  # seconds of stops seen so far
+        self.forked()
+
+    def forked(self) -> None:
+        """No heartbeat yet: as the clock is made, and in a forked child, which has no heartbeat thread, CPU time
+        of its own and perhaps a lock that was held as it forked (the stops seen so far stand)."""
         self._lock = threading.Lock()
         self._wall, self._cpu = time.perf_counter(), time.process_time()
         self._halt, self._beating = threading.Event(), False
@@ -70,7 +71,7 @@ class Clock:
 
 
 CLOCK = Clock()
-os.register_at_fork(after_in_child=CLOCK.reset)
+os.register_at_fork(after_in_child=CLOCK.forked)
 
 
 def device_clock(device: torch.device) -> float:

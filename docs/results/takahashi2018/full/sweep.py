@@ -163,8 +163,10 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
     if rerun:
         if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
-            print(f"sweep: {name} seed {seed} rerun in {out} is not the committed episode (its {', '.join(SAME)}"
-                  " differ): the committed one is kept; find out why before going on", flush=True)
+            aside = out.with_name(f"{seed}.differs-{time.strftime('%Y%m%dT%H%M%S')}")
+            out.rename(aside)  # so that the next try starts afresh rather than resuming the run that differs
+            print(f"sweep: {name} seed {seed} rerun is not the committed episode (its {', '.join(SAME)} differ;"
+                  f" it is in {aside}): the committed one is kept; find out why before going on", flush=True)
             return False
         before = json.loads((target / "manifest.json").read_text())["provenance"]
         provenance["retimed"] = f"{RETIME[name, seed][1]} (run at {before['graspal_commit']}); the same curve rerun"
