@@ -10,7 +10,8 @@ one core of ``--cores`` with one torch thread (DESIGN §12), run in ``outputs/ta
 (a stopped episode resumes from its state.pt there). A finished episode's ``manifest.json``,
 ``query/curve.csv`` and ``query/summary.json`` are copied to ``episodes/<name>/<seed>/``, its manifest
 marked with graspal's commit and the dataset's digest; no state, no dataset is committed. The committed episodes
-``RETIME`` names are rerun from scratch in ``outputs/takahashi2018/full/retime/`` and replace their committed
+``RETIME`` names are rerun in ``outputs/takahashi2018/full/retime/`` (from scratch, or resumed from
+an interrupted rerun's own state) and replace their committed
 files only where the curve repeats the committed one to the last bit (all but its times).
 
 The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic on one kind of CPU, about 7
@@ -58,7 +59,7 @@ ALBL = {"albl_t1": ["motivator=albl", "motivator.query_time=1"],
         "albl_t30": ["motivator=albl", "motivator.query_time=30"]}
 CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of Takahashi et al.'s Tables I and II
 # Committed episodes whose measured times include a stop of their process (SIGSTOP, to time other work quietly)
-# from before graspal.core.clock left stops out, or a core shared with other work: each is rerun from scratch,
+# from before graspal.core.clock left stops out, or a core shared with other work: each is rerun in retime/,
 # and replaces the committed one only where its curve is the same to the last bit but for the times. A stop in
 # CT moves ALC(Q_t): rerun first; one in the update changes only Table II's update column: rerun once the 60 are
 # in (as is a shared core's few seconds of CT).
