@@ -152,6 +152,17 @@ def test_table_two_matches_hand_computed_alcs(report):
     assert float(rows["me"]["alc_Q_A_std"]) == pytest.approx(np.std([0.8, 0.9, 0.7, 0.8], ddof=1))
 
 
+def test_each_episodes_alc_sits_in_its_seeds_row(report, sweep, tmp_path: Path):
+    md = report.read_text()
+    assert "### ALC per episode" in md and "| seed | ME | EE | R |" in md
+    assert "| 0 | 0.800 | 0.610 | 0.500 |" in md and "| 1 | 0.900 | 0.630 | 0.550 |" in md  # Q_A: EE b + 0.11
+    assert "| 0 | 0.800 | 0.540 | 0.500 |" in md  # Q_1: EE b + 0.04
+    assert md.count("| 3 | 0.800 | - | 0.500 |") == 3  # EE ran no seed 3: in each setting's table
+    _query_job(sweep["query"].parent / "again" / "0", "me", 1, 0.6, 0.5, 0.75)  # ME seed 1 a second time
+    again = write_report([sweep["query"], sweep["query"].parent / "again"], tmp_path / "again").read_text()
+    assert "| 1 | 0.900, 0.600 | 0.630 | 0.550 |" in again
+
+
 def test_horizons_follow_the_shortest_run(report):
     rows = {r["setting"]: r for r in _read_csv(report.parent / "horizons.csv")}
     assert float(rows["Q_A"]["horizon"]) == BUDGET

@@ -33,7 +33,7 @@ class Job:
     # overrides, e.g. "ee lookahead=head", so that a sweep over an option compares them
     network: str | None  # the network option (else its class's name), with the job's own train.* overrides,
     # e.g. "conv3 trials=300", so that a sweep over the training set's size compares them
-    seed: int | None
+    seed: int
     task_name: str = ""  # the run's task_name and tags, as its manifest records them
     tags: tuple[str, ...] = ()
     torch_threads: int = 0  # the stage's torch thread count, as its manifest records it (0: not recorded)

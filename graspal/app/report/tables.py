@@ -94,6 +94,21 @@ def ranking(order: Sequence[str], labels: Mapping[str, str], result: SettingResu
     return " > ".join(" = ".join(labels[n] for _, _, n in tied) for _, tied in groupby(means, key=lambda m: m[0]))
 
 
+def per_episode(order: Sequence[str], labels: Mapping[str, str], result: SettingResult,
+                seeds: Mapping[str, Sequence[int]]) -> Table:
+    """One setting's ALC of every episode: a row per seed, a column per motivator, so that the episodes a paired
+    test compares sit side by side ("-": that seed not run; episodes that repeat a seed share its cell, in the
+    order of episodes.csv, which holds every number)."""
+    alc: dict[str, dict[int, list[float]]] = {n: {} for n in order}
+    for n in order:
+        for seed, value in zip(seeds[n], result.alc[n]):
+            alc[n].setdefault(seed, []).append(float(value))
+    rows = tuple((str(seed), *(", ".join(number(v) for v in alc[n].get(seed, ())) or "-" for n in order))
+                 for seed in sorted({s for n in order for s in alc[n]}))
+    caption = f"{result.setting.name}: ALC of each episode, by seed (the same initial L and U_s, U_e draws in a row)."
+    return Table(("seed", *(labels[n] for n in order)), rows, caption)
+
+
 def table1(
     order: Sequence[str],
     labels: Mapping[str, str],

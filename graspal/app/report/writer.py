@@ -15,7 +15,7 @@ from graspal.app.report import figures
 from graspal.app.report.ct import MeasuredCT, read_ct
 from graspal.app.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.app.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
-from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, ranking, table1, table2
+from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, per_episode, ranking, table1, table2
 from graspal.app.rundir import RunDir
 from graspal.core import atomic
 from graspal.core.trial import SPLIT_NAMES
@@ -214,6 +214,7 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
     rep.timed_csv("table2.csv", numbers)
     rep.timed_csv("episodes.csv", _episodes_csv(rep, results, episodes))
     seeds = {n: [r.job.seed for r in rs] for n, rs in episodes.items()}
+    rep.add(Heading("ALC per episode", 3), *(per_episode(order, labels, r, seeds) for r in results))
     tests = {r.setting.name: pairwise(r.alc, test=test, seeds=seeds) for r in results}
     shown, numbers = table1(order, labels, tests)
     rep.add(Heading("Table I: significant differences"), shown,
