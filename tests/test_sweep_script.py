@@ -1,5 +1,6 @@
-"""The whole sweep's script (docs/results/takahashi2018/full/sweep.py): what it runs next, in which order, and
-how it tells a rerun that repeats a committed episode from one that does not, on the episodes committed here."""
+"""The whole sweep's scripts (docs/results/takahashi2018/full/): what sweep.py runs next, in which order, and how
+it tells a rerun that repeats a committed episode from one that does not, on the episodes committed here; and
+compare.py's comparison with Takahashi et al. 2018's tables, rebuilt from the committed reports."""
 
 from __future__ import annotations
 
@@ -10,15 +11,19 @@ from types import ModuleType
 
 from conftest import REPO
 
-SCRIPT = REPO / "docs" / "results" / "takahashi2018" / "full" / "sweep.py"
+FULL = REPO / "docs" / "results" / "takahashi2018" / "full"
 
 
-def sweep() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("sweep", SCRIPT)
+def script(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, FULL / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def sweep() -> ModuleType:
+    return script("sweep")
 
 
 def test_the_queue_runs_ct_reruns_then_the_sixty_then_the_other_reruns_then_albl() -> None:
@@ -52,3 +57,44 @@ def test_a_rerun_must_repeat_every_column_but_the_times(tmp_path: Path) -> None:
     differs = tmp_path / "differs.csv"
     differs.write_text("\n".join([*retimed[:5], ",".join(row), *retimed[6:]]) + "\n")
     assert s.columns(differs) != s.columns(committed)  # one accuracy's last bit: another episode
+
+
+def test_the_committed_comparison_is_the_one_the_committed_reports_give() -> None:
+    c = script("compare")
+    text = c.comparison()
+    assert (c.REPORT / "comparison.md").read_text() == text  # rebuilt with every report
+    count = (c.REPORT / "paired" / "report.md").read_text().split(" of 60 episodes")[0]
+    assert text.splitlines()[2].startswith(f"{count} of 60 episodes in")
+    table1 = text.split("## Table I:")[1].split("graspal's significant results")[0]
+    claims = sum(len(settings) for settings in c.PAPER_BETTER.values())
+    assert claims == 27 and table1.count("\n| ") == 1 + claims  # the header and each of 000's results
+
+
+def test_the_papers_tables_agree_with_each_other() -> None:
+    c = script("compare")  # each result of 000's Table I: the row's mean ALC above the column's in its Table II
+    for (row, column), settings in c.PAPER_BETTER.items():
+        for setting in settings:
+            i = c.SETTINGS.index(setting)
+            assert c.PAPER_ALC[row][i][0] > c.PAPER_ALC[column][i][0], (row, column, setting)
+
+
+def test_agreement_counts_the_pairs_two_rankings_order_alike() -> None:
+    c = script("compare")
+    means = {n: float(i) for i, n in enumerate(c.ORDER)}
+    assert c.agreement(means, means) == "15 of 15"
+    assert c.agreement(means, {n: -v for n, v in means.items()}) == "0 of 15"
+    assert c.agreement(means, {**means, "me": 1.0, "medo": 0.0}) == "14 of 15"
+    assert c.agreement(means, {**means, "medo": 0.0}) == "14 of 15"  # a tie orders neither way
+
+
+def test_a_verdict_says_which_way_a_difference_is_significant() -> None:
+    c = script("compare")
+
+    def row(better: str, difference: float, p: float) -> dict[str, str]:
+        return {"row_better": better, "difference": str(difference), "p_two_sided": str(p)}
+
+    tests = {("me", "random", "Q_A"): row("1", 0.05, 0.01), ("random", "me", "Q_A"): row("0", -0.05, 0.01),
+             ("ee", "random", "Q_1"): row("0", 0.01, 0.4), ("random", "ee", "Q_1"): row("0", -0.01, 0.4)}
+    assert c.verdict(tests, "me", "random", "Q_A") == "yes (Δ +0.050, p 0.01)"
+    assert c.verdict(tests, "random", "me", "Q_A") == "**the other way** (Δ -0.050, p 0.01)"
+    assert c.verdict(tests, "ee", "random", "Q_1") == "no (Δ +0.010, p 0.4)"

@@ -185,7 +185,8 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
 def report() -> None:
     """The reports over every committed episode (Takahashi et al. 2018's unpaired test, and the paired one), and,
     where ``ct_reference.csv`` is here, over the six motivators' episodes with the reference implementations' CT;
-    each opening with the count of the 60 episodes of the paper's Tables I and II that are in."""
+    each opening with the count of the 60 episodes of the paper's Tables I and II that are in; then, once all six
+    motivators have episodes, ``report/comparison.md`` (compare.py): the paper's tables beside them."""
     done = [(n, s) for n, s, _ in episodes() if committed(n, s)]
     if not done:
         return
@@ -202,6 +203,8 @@ def report() -> None:
                        stdout=subprocess.DEVNULL)
         path = out / "report.md"
         path.write_text(count + path.read_text())
+    if core and all((EPISODES / n).is_dir() for n in MOTIVATORS) and CT_REFERENCE.is_file():
+        subprocess.run([sys.executable, str(HERE / "compare.py")], cwd=ROOT, check=True)
 
 
 def main() -> None:
