@@ -162,6 +162,17 @@ def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
             "graspal keeps the linear axis its definition states.", ""]
 
 
+def figures_section() -> list[str]:
+    """The reports' mean curves in 000's Figs. 6–8 (its own are images only, so they are not redrawn here)."""
+    lines = ["## Figures 6–8: mean learning curves", ""]
+    for figure, s in zip((6, 7, 8), SETTINGS):
+        for report in ("unpaired", "reference_ct")[: 1 if s == "Q_A" else 2]:
+            what = "" if s == "Q_A" else ", graspal's CT" if report == "unpaired" else ", the reference implementations' CT"
+            lines += [f"![Fig. {figure}, {s}{what}]({report}/curves_{s}.png)", "",
+                      f"*000's Fig. {figure} ({s}): graspal's episodes{what}.*", ""]
+    return lines
+
+
 def comparison() -> str:
     """comparison.md's text, from the reports under REPORT."""
     own, reference = table2("unpaired"), table2("reference_ct")
@@ -174,7 +185,7 @@ def comparison() -> str:
             f"({'–'.join(dict.fromkeys((counts[0], counts[-1])))} a motivator; 000: ten). "
             "Written by compare.py from the reports beside it; every number of graspal's is in their CSVs.", ""]
     return "\n".join(head + table2_section(own, reference) + rankings_section(own, reference) + table1_section()
-                     + asymptote_section(own))
+                     + asymptote_section(own) + figures_section())
 
 
 def main() -> None:
