@@ -98,3 +98,12 @@ def test_a_verdict_says_which_way_a_difference_is_significant() -> None:
     assert c.verdict(tests, "me", "random", "Q_A") == "yes (Δ +0.050, p 0.01)"
     assert c.verdict(tests, "random", "me", "Q_A") == "**the other way** (Δ -0.050, p 0.01)"
     assert c.verdict(tests, "ee", "random", "Q_1") == "no (Δ +0.010, p 0.4)"
+
+
+def test_an_episode_records_every_commit_it_ran_under(tmp_path: Path) -> None:
+    s = sweep()
+    out = tmp_path / "me" / "4"
+    assert s.ran_under(out, "a1") == ["a1"]
+    assert s.ran_under(out, "a1") == ["a1"]  # restarted at the same commit
+    assert s.ran_under(out, "b2+changes") == ["a1", "b2+changes"]  # resumed at another
+    assert (tmp_path / "me" / "4.commits").read_text() == "a1\nb2+changes\n" and not out.exists()

@@ -20,8 +20,9 @@ another kind of CPU, with the same labels and float moments (graspal.core.datase
 script stops and says so. ``data/train/summary.json`` here is the whole-training-set network's summary (the
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
-SIMD flags: results differ in their last bits across kinds) and graspal's commit (``+changes``: with
-uncommitted changes to graspal/, conf/ or pyproject.toml).
+SIMD flags: results differ in their last bits across kinds), graspal's commit that finished it and every commit
+it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: a stopped episode resumes at
+the next start's commit; ``+changes``: with uncommitted changes to graspal/, conf/ or pyproject.toml).
 """
 
 from __future__ import annotations
@@ -148,6 +149,22 @@ def columns(curve: Path) -> list[tuple[str, ...]]:
         return [tuple(row[c] for c in SAME) for row in csv.DictReader(f)]
 
 
+def commits_file(out: Path) -> Path:
+    return out.with_name(f"{out.name}.commits")
+
+
+def ran_under(out: Path, commit: str) -> list[str]:
+    """Every graspal commit the episode in ``out`` has run under, in order, ``commit`` (this start) last: a stopped
+    episode resumes at whatever commit the sweep is next started at, and its manifest names them all."""
+    record = commits_file(out)
+    seen = record.read_text().split() if record.is_file() else []
+    if seen[-1:] != [commit]:
+        seen.append(commit)
+        record.parent.mkdir(parents=True, exist_ok=True)
+        record.write_text("\n".join(seen) + "\n")
+    return seen
+
+
 def run(name: str, seed: int, overrides: list[str], core: int, digest: str, commit: str) -> bool:
     """Run (or resume) one episode on ``core``, then copy what the report reads into episodes/ (a rerun of RETIME:
     only if its curve repeats the committed one); whether it was copied in."""
@@ -156,16 +173,18 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str, comm
     out = RUNS / "retime" / name / str(seed) if rerun else RUNS / name / str(seed)
     command = ["taskset", "-c", str(core), "graspal", "+experiment=takahashi2018", "stages=[query]",
                f"from_run={DATA}", f"seed={seed}", *overrides, f"hydra.run.dir={out}"]
+    commits = ran_under(out, commit)
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
         done = subprocess.run(command, env=one_thread(), stdout=log, stderr=subprocess.STDOUT)
     if done.returncode != 0:
         print(f"sweep: {name} seed {seed} failed ({done.returncode}); see {RUNS}/{name}-{seed}.log", flush=True)
         return False
-    provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit}
+    provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit, "graspal_commits": commits}
     if rerun:
         if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
             aside = out.with_name(f"{seed}.differs-{time.strftime('%Y%m%dT%H%M%S')}")
             out.rename(aside)  # so that the next try starts afresh rather than resuming the run that differs
+            commits_file(out).rename(commits_file(aside))
             print(f"sweep: {name} seed {seed} rerun is not the committed episode (its {', '.join(SAME)} differ;"
                   f" it is in {aside}): the committed one is kept; find out why before going on", flush=True)
             return False
