@@ -19,7 +19,8 @@ from graspal.evaluation.sweep import SettingResult
 FILTER_STEPS = 5  # 000 Figs. 6–8: a mean filter over five steps
 
 
-def _png(fig: Figure) -> bytes:
+def png(fig: Figure) -> bytes:
+    """``fig`` as PNG bytes, the same for the same figure (no ``Software`` tag)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
     return buf.getvalue()
@@ -46,7 +47,7 @@ def learning_curves(
         ax.grid(True, linewidth=0.4, alpha=0.5)
         ax.legend(loc="best", fontsize="small")
         fig.tight_layout()
-        return _png(fig)
+        return png(fig)
 
 
 def validation_accuracy(series: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> bytes:
@@ -62,7 +63,7 @@ def validation_accuracy(series: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> 
         ax.grid(True, linewidth=0.4, alpha=0.5)
         ax.legend(loc="best", fontsize="small")
         fig.tight_layout()
-        return _png(fig)
+        return png(fig)
 
 
 def episode_curve(accuracy: np.ndarray, title: str) -> bytes:
@@ -76,7 +77,7 @@ def episode_curve(accuracy: np.ndarray, title: str) -> bytes:
         ax.set_title(title)
         ax.grid(True, linewidth=0.4, alpha=0.5)
         fig.tight_layout()
-        return _png(fig)
+        return png(fig)
 
 
 def arm_shares(shares: Mapping[str, np.ndarray], title: str) -> bytes:
@@ -92,4 +93,4 @@ def arm_shares(shares: Mapping[str, np.ndarray], title: str) -> bytes:
         ax.set_title(f"{title}: arm of each query, mean filter over {FILTER_STEPS} steps")
         ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize="small")
         fig.tight_layout()
-        return _png(fig)
+        return png(fig)

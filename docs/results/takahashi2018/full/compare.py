@@ -15,6 +15,11 @@ import json
 from itertools import combinations
 from pathlib import Path
 
+from matplotlib import style
+from matplotlib.figure import Figure
+
+from graspal.app.report.figures import png
+
 HERE = Path(__file__).resolve().parent
 REPORT = HERE / "report"
 SETTINGS = ("Q_A", "Q_30", "Q_1")
@@ -145,12 +150,20 @@ def table1_section() -> list[str]:
 
 
 def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
-    ours = json.loads((HERE / "data" / "train" / "summary.json").read_text())["asymptote"]
     ratio = {n: (PAPER_ALC[n][1][0] / PAPER_ALC[n][0][0], float(own[n]["alc_Q_30_mean"]) / float(own[n]["alc_Q_A_mean"]))
              for n in ORDER}
-    return ["## The asymptote, and Q_30 against Q_A", "",
+    summary = json.loads((HERE / "data" / "train" / "summary.json").read_text())
+    ours, majority = summary["asymptote"], summary["novel_objects_per_sample"]["majority_accuracy"]
+    start = [float(r["mean_accuracy"]) for r in rows("unpaired", "curves.csv")
+             if r["setting"] == "Q_A" and float(r["x"]) == 0.0 and base(r["motivator"]) in LABEL]
+    return ["## The asymptote, the base rate, and Q_30 against Q_A", "",
             f"Test accuracy with the whole training set as L: 000 {PAPER_ASYMPTOTE:.3f}, graspal {ours:.3f} (its sealed "
-            "test objects, per sample).", "",
+            f"test objects, per sample). graspal's base rate there (always the majority class) is {majority:.3f}, and "
+            f"the networks trained on the ten initial labels (query 0) score {min(start):.3f}–{max(start):.3f} (the "
+            f"mean over each motivator's episodes): every curve starts just above the base rate, with "
+            f"{ours - max(start):.3f} to climb. 000 gives neither its base rate nor its query-0 accuracy; its Random "
+            f"ALC(Q_A) lies {PAPER_ASYMPTOTE - PAPER_ALC['random'][0][0]:.3f} below its asymptote, graspal's "
+            f"{ours - float(own['random']['alc_Q_A_mean']):.3f}.", "",
             "ALC(Q_30) / ALC(Q_A), 000 and graspal: " + "; ".join(
                 f"{LABEL[n]} {t:.3f} and {o:.3f}" for n, (t, o) in ratio.items()) + ". Under 000's definition of "
             "Q_t (x = t · queries + CT), a motivator whose CT is a small part of t has nearly the same curve on "
@@ -162,9 +175,42 @@ def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
             "graspal keeps the linear axis its definition states.", ""]
 
 
+FIGURE = "comparison_alc.png"
+
+
+def alc_figure(own: dict[str, dict[str, str]], reference: dict[str, dict[str, str]]) -> bytes:
+    """Each setting's mean ALC ± sd per motivator: 000's beside graspal's, with its CT and with the reference CT."""
+    with style.context("default"):
+        fig = Figure(figsize=(10.0, 3.6))
+        axes = fig.subplots(1, len(SETTINGS), sharey=True)
+        x = range(len(ORDER))
+        for i, (ax, s) in enumerate(zip(axes, SETTINGS)):
+            series = [("000", [PAPER_ALC[n][i] for n in ORDER], "s", "black", -0.2),
+                      ("graspal", [(float(own[n][f"alc_{s}_mean"]), float(own[n][f"alc_{s}_std"])) for n in ORDER],
+                       "o", "C0", 0.0)]
+            if s != "Q_A":
+                series.append(("graspal, reference CT", [(float(reference[n][f"alc_{s}_mean"]),
+                                                          float(reference[n][f"alc_{s}_std"])) for n in ORDER],
+                               "D", "C1", 0.2))
+            for name, points, marker, colour, shift in series:
+                ax.errorbar([k + shift for k in x], [m for m, _ in points], yerr=[sd for _, sd in points], fmt=marker,
+                            color=colour, capsize=3, markersize=5, label=name)
+            ax.set_xticks(list(x), [LABEL[n] for n in ORDER])
+            ax.set_title(f"ALC({s})")
+            ax.grid(True, axis="y", alpha=0.3)
+        axes[0].set_ylabel("ALC, mean ± sd over episodes")
+        fig.legend(*axes[-1].get_legend_handles_labels(), loc="lower center", ncol=3, fontsize="small")
+        fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
+        return png(fig)
+
+
 def figures_section() -> list[str]:
-    """The reports' mean curves in 000's Figs. 6–8 (its own are images only, so they are not redrawn here)."""
-    lines = ["## Figures 6–8: mean learning curves", ""]
+    """Table II's ALCs drawn, and the reports' mean curves as 000's Figs. 6–8 (000's own are images only, so they
+    cannot be drawn beside them)."""
+    lines = ["## Figures", "", f"![ALC per motivator and setting, 000 beside graspal]({FIGURE})", "",
+             "*Table II's ALCs: 000's (black squares) beside graspal's, with its own CT (circles) and the reference "
+             "implementations' (diamonds); bars: ± one sample sd over episodes.*", "",
+             "### Figs. 6–8: mean learning curves", ""]
     for figure, s in zip((6, 7, 8), SETTINGS):
         for report in ("unpaired", "reference_ct")[: 1 if s == "Q_A" else 2]:
             what = "" if s == "Q_A" else ", graspal's CT" if report == "unpaired" else ", the reference implementations' CT"
@@ -190,6 +236,7 @@ def comparison() -> str:
 
 def main() -> None:
     (REPORT / "comparison.md").write_text(comparison())
+    (REPORT / FIGURE).write_bytes(alc_figure(table2("unpaired"), table2("reference_ct")))
 
 
 if __name__ == "__main__":
