@@ -68,6 +68,8 @@ def test_the_committed_comparison_is_the_one_the_committed_reports_give() -> Non
     table1 = text.split("## Table I:")[1].split("graspal's significant results")[0]
     claims = sum(len(settings) for settings in c.PAPER_BETTER.values())
     assert claims == 27 and table1.count("\n| ") == 1 + claims  # the header and each of 000's results
+    drawn = c.alc_figure(c.table2("unpaired"), c.table2("reference_ct"))
+    assert drawn[:8] == b"\x89PNG\r\n\x1a\n" and f"]({c.FIGURE})" in text and (c.REPORT / c.FIGURE).is_file()
 
 
 def test_the_papers_tables_agree_with_each_other() -> None:
