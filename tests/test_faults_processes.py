@@ -147,7 +147,7 @@ def curve_of(run: Path) -> list[tuple]:
     return [(r.query, r.labelled, r.accuracy, r.index, r.label) for r in artifacts.read_curve(run / "query")]
 
 
-def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path, collected: Path) -> None:
+def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path, collected: Path, capsys) -> None:
     reference = tmp_path / "reference"
     run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), reference, STAGES)
     run = tmp_path / "run"
@@ -160,8 +160,12 @@ def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path,
     wait_for(lambda: (run / "query" / "state.pt").is_file(), 120, "the first query's state")
     kill(first, signal.SIGKILL)  # killed mid-episode (or just after it): the rerun resumes to the same curve
     first.wait()
+    done, queries = len(curve_of(run)) - 1, len(curve_of(reference)) - 1
+    capsys.readouterr()
     run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), run, STAGES)
     assert curve_of(run) == curve_of(reference)
+    bar = next(line for line in capsys.readouterr().err.replace("\r", "\n").splitlines() if "query (" in line)
+    assert f"| {done}/{queries} [" in bar  # the bar starts past the queries the resume restored
 
 
 def test_a_report_tells_a_running_job_from_a_stopped_one(tmp_path: Path, collected: Path) -> None:

@@ -266,3 +266,22 @@ def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_pat
 
 if __name__ == "__main__":
     episode(Path(sys.argv[1]))
+
+
+def test_on_start_says_how_many_queries_are_done_before_the_first_new_one(tmp_path: Path) -> None:
+    motivator, _ = motivators()["me"]
+
+    class Interrupted(Exception):
+        pass
+
+    def interrupt(row: CurveRow) -> None:
+        if row.query == 3:
+            raise Interrupted
+
+    starts: list[int] = []
+    with pytest.raises(Interrupted):
+        run_episode(TinyNetwork(), motivator, TRAIN, TEST, SMALL, 3, tmp_path, on_row=interrupt, on_start=starts.append)
+    done = len(read_curve(tmp_path)) - 1
+    rows = run_episode(TinyNetwork(), motivator, TRAIN, TEST, SMALL, 3, tmp_path, on_start=starts.append)
+    run_episode(TinyNetwork(), motivator, TRAIN, TEST, SMALL, 3, tmp_path, on_start=starts.append)  # finished
+    assert done >= 2 and starts == [0, done, len(rows) - 1]

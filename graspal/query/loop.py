@@ -256,6 +256,7 @@ def run_episode(
     score: Accuracy | None = None,
     device: torch.device | str = "cpu",
     on_row: Callable[[CurveRow], None] | None = None,
+    on_start: Callable[[int], None] | None = None,
     source: Source | None = None,
 ) -> list[CurveRow]:
     """Run (or resume) the episode into ``directory``; return its whole curve.
@@ -264,7 +265,8 @@ def run_episode(
     saved ones on resume) and live on ``device``. ``update`` defaults to :class:`TorchUpdate`
     (config.optimizer, config.lr, config.minibatch), ``score`` to :func:`accuracy` on ``test``.
     ``directory`` receives ``state.pt`` after every finished query and ``curve.csv``; ``on_row``
-    sees each newly finished row. ``source`` gives each query's candidates and answers it: the pool
+    sees each newly finished row; ``on_start``, before the first, how many queries are already done (0, or
+    those a resume restored). ``source`` gives each query's candidates and answers it: the pool
     (000's protocol, the default) or a live robot. Settings it cannot satisfy fail before any work.
     """
     episode = Episode(network, motivator, train, test, config, seed, directory, device=device, on_row=on_row,
@@ -281,6 +283,8 @@ def run_episode(
 
     state = load_state(episode.directory, episode.settings)
     if state is None:
+        if on_start is not None:
+            on_start(0)
         labelled = episode.begin()
         start = device_clock(episode.device)
         learner.update([episode.pool], [labelled], config.initial_steps, [episode.update_generator])
@@ -290,6 +294,8 @@ def run_episode(
     else:
         learner.load_state_dicts([episode.restore(state, network)])
         write_curve(episode.directory, episode.curve)
+        if on_start is not None:
+            on_start(len(episode.curve) - 1)
     while not episode.done:
         if episode.ask(network) is None:
             episode.record(float("nan"), 0.0)

@@ -17,7 +17,7 @@ from graspal.app.stage import Stage, StageContext
 from graspal.core import artifacts, atomic
 from graspal.core.artifacts import CurveRow
 from graspal.core.errors import require
-from graspal.core.progress import progress, show
+from graspal.core.progress import Bar, progress, show
 from graspal.core.samples import Samples
 from graspal.core.trial import NOVEL_SPLITS
 from graspal.query.config import QueryConfig
@@ -88,10 +88,15 @@ class Query(Stage):
         motivator = ctx.plugin("motivator")
         live = is_live(ctx.cfg, settings)
         queries = settings.budget - settings.initial_size
-        with progress(total=queries, desc=f"query ({ctx.option('motivator')})",
-                      unit="query") as bar, ExitStack() as stack:
+        with ExitStack() as stack:
+            bars: list[Bar] = []  # opened once the episode knows where it starts: past the queries a resume restored
+
+            def on_start(done: int) -> None:
+                bars.append(stack.enter_context(progress(total=queries, initial=done, unit="query",
+                                                         desc=f"query ({ctx.option('motivator')})")))
 
             def on_row(row: CurveRow) -> None:
+                bar = bars[0]
                 if row.query > 0:
                     bar.update(1)
                 show(bar, acc=row.accuracy, s_per_query=row.selection_s + row.robot_s + row.update_s)
@@ -105,7 +110,7 @@ class Query(Stage):
                 source = stack.enter_context(LiveSource(backend, ctx.plugin("controller"), seed, settings.subset_size,
                                                         artifacts.QUERY_TRIALS.at(ctx.out), OmegaConf.to_yaml(ctx.cfg)))
             curve = run_episode(network, motivator, train, test, settings, seed, ctx.out,
-                                device=ctx.fabric.device, on_row=on_row, source=source)
+                                device=ctx.fabric.device, on_row=on_row, on_start=on_start, source=source)
         last = curve[-1]
 
         def mean(seconds: str) -> float:
