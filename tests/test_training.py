@@ -193,13 +193,16 @@ def test_same_seed_gives_the_same_weights_bit_for_bit(data, tmp_path) -> None:
     assert artifacts.METRICS.at(tmp_path / "a").read_text() == artifacts.METRICS.at(tmp_path / "b").read_text()
 
 
-def test_resumed_run_equals_uninterrupted_run_and_rerun_is_idempotent(data, tmp_path) -> None:
+def test_resumed_run_equals_uninterrupted_run_and_rerun_is_idempotent(data, tmp_path, capsys) -> None:
     train, val = data["train"].subset(np.arange(120)), data["val"].subset(np.arange(40))
     whole, resumed = small_net(seed=1, dropout=0.3), small_net(seed=1, dropout=0.3)
     fit(whole, train, val, adam(), tmp_path / "whole", seed=4, trainer=epochs(3))
     killed = small_net(seed=1, dropout=0.3)
     fit(killed, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(1))  # "killed" after epoch 1
+    capsys.readouterr()
     result = fit(resumed, train, val, adam(), tmp_path / "resumed", seed=4, trainer=epochs(3))
+    bar = next(line for line in capsys.readouterr().err.replace("\r", "\n").splitlines() if line.startswith("train"))
+    assert "| 1/3 [" in bar  # the bar starts past the epoch the checkpoint holds
     assert same_weights(whole, resumed)
     assert artifacts.METRICS.at(tmp_path / "whole").read_text() == artifacts.METRICS.at(tmp_path / "resumed").read_text()
     again = small_net(seed=1, dropout=0.3)

@@ -151,7 +151,7 @@ def _selected_so_far(callbacks: list[L.Callback], history: list[dict]) -> None:
 class Epochs(L.Callback):
     """At each epoch's end, once validation and :func:`selection`'s callbacks are done: last.ckpt and
     epochs.csv every ``checkpoint_every`` epochs and at the last (``max_epochs``, or the one early stopping
-    ends on), and the progress bar (shown while the Trainer fits).
+    ends on), and the progress bar (shown while the Trainer fits, from the epochs a resumed run restored).
 
     Runs in ``on_train_epoch_end``, so a run resumed from last.ckpt starts at the next epoch. Its state is
     the module's history alone.
@@ -162,7 +162,7 @@ class Epochs(L.Callback):
         self.bar: tqdm | None = None
 
     def on_fit_start(self, trainer: L.Trainer, module: GraspModule) -> None:
-        self.bar = progress(total=trainer.max_epochs, desc="train", unit="epoch")
+        self.bar = progress(total=trainer.max_epochs, initial=len(module.history), desc="train", unit="epoch")
 
     def on_fit_end(self, trainer: L.Trainer, module: GraspModule) -> None:
         self.bar.close()
