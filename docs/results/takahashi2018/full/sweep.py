@@ -21,7 +21,7 @@ script stops and says so. ``data/train/summary.json`` here is the whole-training
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
 SIMD flags: results differ in their last bits across kinds), graspal's commit that finished it and every commit
-it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: a stopped episode resumes at
+it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: each start takes the tree's; a stopped episode resumes at
 the next start's commit; ``+changes``: with uncommitted changes to graspal/, conf/ or pyproject.toml).
 """
 
@@ -155,7 +155,7 @@ def commits_file(out: Path) -> Path:
 
 def ran_under(out: Path, commit: str) -> list[str]:
     """Every graspal commit the episode in ``out`` has run under, in order, ``commit`` (this start) last: a stopped
-    episode resumes at whatever commit the sweep is next started at, and its manifest names them all."""
+    episode resumes at whatever commit the tree is at when it next starts, and its manifest names them all."""
     record = commits_file(out)
     seen = record.read_text().split() if record.is_file() else []
     if seen[-1:] != [commit]:
@@ -165,14 +165,16 @@ def ran_under(out: Path, commit: str) -> list[str]:
     return seen
 
 
-def run(name: str, seed: int, overrides: list[str], core: int, digest: str, commit: str) -> bool:
-    """Run (or resume) one episode on ``core``, then copy what the report reads into episodes/ (a rerun of RETIME:
-    only if its curve repeats the committed one); whether it was copied in."""
+def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> bool:
+    """Run (or resume) one episode on ``core`` at the commit the tree is at as it starts, then copy what the report
+    reads into episodes/ (a rerun of RETIME: only if its curve repeats the committed one); whether it was copied
+    in."""
     target = EPISODES / name / str(seed)
     rerun = committed(name, seed)
     out = RUNS / "retime" / name / str(seed) if rerun else RUNS / name / str(seed)
     command = ["taskset", "-c", str(core), "graspal", "+experiment=takahashi2018", "stages=[query]",
                f"from_run={DATA}", f"seed={seed}", *overrides, f"hydra.run.dir={out}"]
+    commit = commit_of_graspal()  # the tree's, as this episode's process imports it
     commits = ran_under(out, commit)
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
         done = subprocess.run(command, env=one_thread(), stdout=log, stderr=subprocess.STDOUT)
@@ -235,7 +237,7 @@ def main() -> None:
     os.chdir(ROOT)
     if args.report_only:
         return report()
-    digest, commit = dataset(), commit_of_graspal()
+    digest = dataset()
     missing = sum(not committed(n, s) for n, s, _ in episodes())
     todo = queue_of_work()[: args.max]
     print(f"sweep: {len(episodes()) - missing} of {len(episodes())} episodes committed; {len(todo)} to run on cores"
@@ -252,7 +254,7 @@ def main() -> None:
                 name, seed, overrides = work.get_nowait()
             except queue.Empty:
                 return
-            if not run(name, seed, overrides, core, digest, commit):  # a failure is likely every episode's
+            if not run(name, seed, overrides, core, digest):  # a failure is likely every episode's
                 print(f"sweep: core {core} stops; rerun the sweep once that is fixed", flush=True)
                 return
             with lock:
