@@ -21,8 +21,9 @@ script stops and says so. ``data/train/summary.json`` here is the whole-training
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
 SIMD flags: results differ in their last bits across kinds), graspal's commit that finished it and every commit
-it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: each start takes the tree's; a stopped episode resumes at
-the next start's commit; ``+changes``: with uncommitted changes to graspal/, conf/ or pyproject.toml).
+it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: each start of an episode takes
+the tree's commit then, and a stopped episode resumes at the next start's; ``+changes``: with uncommitted changes
+to graspal/, conf/ or pyproject.toml).
 """
 
 from __future__ import annotations
