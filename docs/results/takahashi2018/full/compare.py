@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""graspal's Tables I and II of the whole sweep beside Takahashi et al. 2018's, point by point: ``report/comparison.md``.
+"""graspal's Tables I and II of the whole sweep beside Takahashi et al. 2018's, point by point: report/comparison.md.
 
     python docs/results/takahashi2018/full/compare.py
 
@@ -77,6 +77,11 @@ def ranking(means: dict[str, float]) -> str:
     return " > ".join(f"{LABEL[n]} {means[n]:.3f}" for n in order(means))
 
 
+def relative(table: dict[str, dict[str, str]], name: str) -> float:
+    """A motivator's mean CT in ME's."""
+    return float(table[name]["ct_mean_s"]) / float(table["me"]["ct_mean_s"])
+
+
 def table2_section(own: dict[str, dict[str, str]], reference: dict[str, dict[str, str]]) -> list[str]:
     lines = ["## Table II: ALC and CT", "",
              "| motivator | graspal option | episodes | ALC(Q_A) 000 | graspal | ALC(Q_30) 000 | graspal | graspal, ref. CT "
@@ -96,9 +101,8 @@ def table2_section(own: dict[str, dict[str, str]], reference: dict[str, dict[str
               "'ref. CT': the same curves with every query's CT the reference implementation's median "
               "(report/reference_ct). Q_A does not depend on CT.*", "",
               "CT relative to ME's: " + "; ".join(
-                  f"{LABEL[n]} 000 {PAPER_CT[n] / PAPER_CT['me']:.3g}×, graspal {float(own[n]['ct_mean_s']) / float(own['me']['ct_mean_s']):.3g}×, "
-                  f"ref. {float(reference[n]['ct_mean_s']) / float(reference['me']['ct_mean_s']):.3g}×"
-                  for n in ORDER if n != "me") + ".", ""]
+                  f"{LABEL[n]} 000 {PAPER_CT[n] / PAPER_CT['me']:.3g}×, graspal {relative(own, n):.3g}×, "
+                  f"ref. {relative(reference, n):.3g}×" for n in ORDER if n != "me") + ".", ""]
     return lines
 
 
@@ -150,15 +154,15 @@ def table1_section() -> list[str]:
 
 
 def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
-    ratio = {n: (PAPER_ALC[n][1][0] / PAPER_ALC[n][0][0], float(own[n]["alc_Q_30_mean"]) / float(own[n]["alc_Q_A_mean"]))
-             for n in ORDER}
+    ratio = {n: (PAPER_ALC[n][1][0] / PAPER_ALC[n][0][0],
+                 float(own[n]["alc_Q_30_mean"]) / float(own[n]["alc_Q_A_mean"])) for n in ORDER}
     summary = json.loads((HERE / "data" / "train" / "summary.json").read_text())
     ours, majority = summary["asymptote"], summary["novel_objects_per_sample"]["majority_accuracy"]
     start = [float(r["mean_accuracy"]) for r in rows("unpaired", "curves.csv")
              if r["setting"] == "Q_A" and float(r["x"]) == 0.0 and base(r["motivator"]) in LABEL]
     return ["## The asymptote, the base rate, and Q_30 against Q_A", "",
-            f"Test accuracy with the whole training set as L: 000 {PAPER_ASYMPTOTE:.3f}, graspal {ours:.3f} (its sealed "
-            f"test objects, per sample). graspal's base rate there (always the majority class) is {majority:.3f}, and "
+            f"Test accuracy with the whole training set as L: 000 {PAPER_ASYMPTOTE:.3f}, graspal {ours:.3f} (its "
+            f"sealed test objects, per sample). graspal's base rate there (always the majority class) is {majority:.3f}, and "
             f"the networks trained on the ten initial labels (query 0) score {min(start):.3f}–{max(start):.3f} (the "
             f"mean over each motivator's episodes): every curve starts just above the base rate, with "
             f"{ours - max(start):.3f} to climb. 000 gives neither its base rate nor its query-0 accuracy; its Random "
@@ -213,7 +217,8 @@ def figures_section() -> list[str]:
              "### Figs. 6–8: mean learning curves", ""]
     for figure, s in zip((6, 7, 8), SETTINGS):
         for report in ("unpaired", "reference_ct")[: 1 if s == "Q_A" else 2]:
-            what = "" if s == "Q_A" else ", graspal's CT" if report == "unpaired" else ", the reference implementations' CT"
+            what = ("" if s == "Q_A" else ", graspal's CT" if report == "unpaired"
+                    else ", the reference implementations' CT")
             lines += [f"![Fig. {figure}, {s}{what}]({report}/curves_{s}.png)", "",
                       f"*000's Fig. {figure} ({s}): graspal's episodes{what}.*", ""]
     return lines

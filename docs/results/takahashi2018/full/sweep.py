@@ -177,9 +177,9 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> b
                f"from_run={DATA}", f"seed={seed}", *overrides, f"hydra.run.dir={out}"]
     commit = commit_of_graspal()  # the tree's, as this episode's process imports it
     commits = ran_under(out, commit)
-    print(f"sweep: {name} seed {seed}{' (rerun to retime)' if rerun else ''} on core {core}"
-          f"{', resumed' if (out / 'query' / 'state.pt').is_file() else ''}; its progress bar in {RUNS}/{name}-{seed}.log",
-          flush=True)
+    resumed = ", resumed" if (out / "query" / "state.pt").is_file() else ""
+    print(f"sweep: {name} seed {seed}{' (rerun to retime)' if rerun else ''} on core {core}{resumed}; its progress"
+          f" bar in {RUNS}/{name}-{seed}.log", flush=True)
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
         done = subprocess.run(command, env=one_thread(), stdout=log, stderr=subprocess.STDOUT)
     if done.returncode != 0:
