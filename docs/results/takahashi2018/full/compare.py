@@ -160,10 +160,11 @@ def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
     ours, majority = summary["asymptote"], summary["novel_objects_per_sample"]["majority_accuracy"]
     start = [float(r["mean_accuracy"]) for r in rows("unpaired", "curves.csv")
              if r["setting"] == "Q_A" and float(r["x"]) == 0.0 and base(r["motivator"]) in LABEL]
+    scored = "–".join(dict.fromkeys(f"{a:.3f}" for a in (min(start), max(start))))  # one figure where all agree
     return ["## The asymptote, the base rate, and Q_30 against Q_A", "",
             f"Test accuracy with the whole training set as L: 000 {PAPER_ASYMPTOTE:.3f}, graspal {ours:.3f} (its "
             f"sealed test objects, per sample). graspal's base rate there (always the majority class) is {majority:.3f}, and "
-            f"the networks trained on the ten initial labels (query 0) score {min(start):.3f}–{max(start):.3f} (the "
+            f"the networks trained on the ten initial labels (query 0) score {scored} (the "
             f"mean over each motivator's episodes): every curve starts just above the base rate, with "
             f"{ours - max(start):.3f} to climb. 000 gives neither its base rate nor its query-0 accuracy; its Random "
             f"ALC(Q_A) lies {PAPER_ASYMPTOTE - PAPER_ALC['random'][0][0]:.3f} below its asymptote, graspal's "
