@@ -282,9 +282,9 @@ def run_episode(
         episode.finished()
 
     state = load_state(episode.directory, episode.settings)
+    if on_start is not None:
+        on_start(0 if state is None else len(state["curve"]) - 1)
     if state is None:
-        if on_start is not None:
-            on_start(0)
         labelled = episode.begin()
         start = device_clock(episode.device)
         learner.update([episode.pool], [labelled], config.initial_steps, [episode.update_generator])
@@ -294,8 +294,6 @@ def run_episode(
     else:
         learner.load_state_dicts([episode.restore(state, network)])
         write_curve(episode.directory, episode.curve)
-        if on_start is not None:
-            on_start(len(episode.curve) - 1)
     while not episode.done:
         if episode.ask(network) is None:
             episode.record(float("nan"), 0.0)
