@@ -1,5 +1,6 @@
-"""The whole sweep's scripts (docs/results/takahashi2018/full/): what sweep.py runs next, in which order, and how
-it tells a rerun that repeats a committed episode from one that does not, on the episodes committed here; and
+"""The whole sweep's scripts (docs/results/takahashi2018/full/): what sweep.py runs next, in which order, on which
+kernels, and how it tells a rerun that repeats a committed episode from one that does not, on the episodes committed
+here, and which CPUs they ran on; and
 compare.py's comparison with Takahashi et al. 2018's tables, rebuilt from the committed reports."""
 
 from __future__ import annotations
@@ -109,3 +110,24 @@ def test_an_episode_records_every_commit_it_ran_under(tmp_path: Path) -> None:
     assert s.ran_under(out, "a1") == ["a1"]  # restarted at the same commit
     assert s.ran_under(out, "b2+changes") == ["a1", "b2+changes"]  # resumed at another
     assert (tmp_path / "me" / "4.commits").read_text() == "a1\nb2+changes\n" and not out.exists()
+
+
+def test_every_process_of_the_sweep_runs_torch_on_the_kernels_the_episodes_ran_on() -> None:
+    s = sweep()
+    assert s.kernels() == s.CAPABILITY  # an x86 CPU with AVX2: what every CI machine and the sweep's have had
+    env = s.episode_env()
+    assert env["OMP_NUM_THREADS"] == "1" and all(env[k] == v for k, v in s.KERNELS.items())
+
+
+def test_the_machines_table_counts_every_committed_episode_once() -> None:
+    s = sweep()
+    done = [(n, k) for n, k, _ in s.episodes() if s.committed(n, k)]
+    table = s.machines(done).split("\n\n")[0].splitlines()
+    names = table[0].strip("| ").split(" | ")[2:]
+    counts = [[int(cell.split(":")[0]) if cell != "-" else 0 for cell in row.strip("| ").split(" | ")[2:]]
+              for row in table[2:]]
+    assert names == [n for n in [*s.MOTIVATORS, *s.ALBL] if (s.EPISODES / n).is_dir()]
+    assert [sum(column) for column in zip(*counts)] == [sum(n == m for m, _ in done) for n in names]
+    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2)"}) == "AVX2"
+    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f avx512_bf16)"}) == "AVX-512"
+    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f avx512_bf16)", "kernels": "AVX2"}) == "AVX2"

@@ -6,12 +6,12 @@ finishes, rebuild the reports from what is here (with the reference implementati
     python docs/results/takahashi2018/full/sweep.py [--cores 1] [--max N] [--report-only]
 
 Run from the repository root with the project installed (`make setup`). Each episode is one process pinned to
-one core of ``--cores`` with one torch thread (DESIGN §12), run in ``outputs/takahashi2018/full/<name>/<seed>``
-(a stopped episode resumes from its state.pt there). A finished episode's ``manifest.json``,
-``query/curve.csv`` and ``query/summary.json`` are copied to ``episodes/<name>/<seed>/``, its manifest
-marked with graspal's commit and the dataset's digest; no state, no dataset is committed. The committed episodes
-``RETIME`` names are rerun in ``outputs/takahashi2018/full/retime/`` (from scratch, or resumed from
-an interrupted rerun's own state) and replace their committed
+one core of ``--cores`` with one torch thread (DESIGN §12) and kernels capped at AVX2 (``KERNELS``), run in
+``outputs/takahashi2018/full/<name>/<seed>`` (a stopped episode resumes from its state.pt there). A finished
+episode's ``manifest.json``, ``query/curve.csv`` and ``query/summary.json`` are copied to
+``episodes/<name>/<seed>/``, its manifest marked with graspal's commit and the dataset's digest; no state, no dataset
+is committed. The committed episodes ``RETIME`` names are rerun in ``outputs/takahashi2018/full/retime/`` (from
+scratch, or resumed from an interrupted rerun's own state) and replace their committed
 files only where the curve repeats the committed one to the last bit (all but its times).
 
 The dataset is rebuilt if ``outputs/takahashi2018/data`` lacks it (deterministic on one kind of CPU, about 7
@@ -20,10 +20,10 @@ another kind of CPU, with the same labels and float moments (graspal.core.datase
 script stops and says so. ``data/train/summary.json`` here is the whole-training-set network's summary (the
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
-SIMD flags: results differ in their last bits across kinds), graspal's commit that finished it and every commit
-it ran under (``graspal_commits``, kept beside its run dir in ``<seed>.commits``: each start of an episode takes
-the tree's commit then, and a stopped episode resumes at the next start's; ``+changes``: with uncommitted changes
-to graspal/, conf/ or pyproject.toml).
+SIMD flags), its kernels (``kernels``; not recorded before 2026-12-24, when every CPU's widest was AVX2), graspal's
+commit that finished it and every commit it ran under (``graspal_commits``, kept beside its run dir in
+``<seed>.commits``: each start of an episode takes the tree's commit then, and a stopped episode resumes at the next
+start's; ``+changes``: with uncommitted changes to graspal/, conf/ or pyproject.toml).
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from statistics import mean
 
 from graspal.core.dataset_identity import difference, identity
 
@@ -107,6 +108,13 @@ def commit_of_graspal() -> str:
 BUILD = ["graspal", "+backend=pybullet", "+experiment=takahashi2018", "stages=[collect,label,train]",
          "collect.workers=0"]
 SIMD = ("fma", "avx2", "avx512f", "avx512_bf16", "amx_tile")  # the flags that change float kernels' rounding
+# Torch's (ATen's), oneDNN's and MKL's kernels capped at AVX2, the widest that the CPU of the first 40 episodes had.
+# Left to pick AVX-512 they round otherwise, and an episode differs from query 1 on (ME seed 0 on an AVX-512 EPYC chose
+# another x* there); capped, that EPYC repeated the committed ME, MEIN and EE seed 0 to the last bit over their first
+# 67 to 105 queries, and the whole-training-set network's summary too.
+CAPABILITY = "AVX2"
+KERNELS = {"ATEN_CPU_CAPABILITY": CAPABILITY.lower(), "ONEDNN_MAX_CPU_ISA": CAPABILITY,
+           "MKL_ENABLE_INSTRUCTIONS": CAPABILITY}
 
 
 def cpu() -> str:
@@ -121,7 +129,7 @@ def dataset() -> str:
     """Build the dataset unless it is there; check it is the one the committed episodes ran on; its digest."""
     if not (DATA / "label" / "train.npz").is_file() or not (DATA / "train" / "summary.json").is_file():
         print(f"sweep: building the dataset in {DATA} (about 7 minutes)", flush=True)
-        subprocess.run([*BUILD, f"hydra.run.dir={DATA}"], env=one_thread(), check=True)
+        subprocess.run([*BUILD, f"hydra.run.dir={DATA}"], env=episode_env(), check=True)
     built = identity(DATA / "label")
     if DATASET.is_file():
         recorded = json.loads(DATASET.read_text())
@@ -141,8 +149,15 @@ def dataset() -> str:
     return built["digest"]
 
 
-def one_thread() -> dict[str, str]:
-    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+def episode_env() -> dict[str, str]:
+    """The environment of every process the sweep starts: one torch thread (DESIGN §12), kernels capped at KERNELS."""
+    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", **KERNELS}
+
+
+def kernels() -> str:
+    """The CPU capability torch dispatches to in ``episode_env()`` (``AVX2`` where the CPU has AVX2)."""
+    probe = [sys.executable, "-c", "import torch; print(torch.backends.cpu.get_cpu_capability())"]
+    return subprocess.run(probe, env=episode_env(), capture_output=True, text=True, check=True).stdout.strip()
 
 
 def columns(curve: Path) -> list[tuple[str, ...]]:
@@ -181,11 +196,12 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> b
     print(f"sweep: {name} seed {seed}{' (rerun to retime)' if rerun else ''} on core {core}{resumed}; its progress"
           f" bar in {RUNS}/{name}-{seed}.log", flush=True)
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
-        done = subprocess.run(command, env=one_thread(), stdout=log, stderr=subprocess.STDOUT)
+        done = subprocess.run(command, env=episode_env(), stdout=log, stderr=subprocess.STDOUT)
     if done.returncode != 0:
         print(f"sweep: {name} seed {seed} failed ({done.returncode}); see {RUNS}/{name}-{seed}.log", flush=True)
         return False
-    provenance = {"dataset_digest": digest, "cpu": cpu(), "graspal_commit": commit, "graspal_commits": commits}
+    provenance = {"dataset_digest": digest, "cpu": cpu(), "kernels": CAPABILITY, "graspal_commit": commit,
+                  "graspal_commits": commits}
     if rerun:
         if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
             aside = out.with_name(f"{seed}.differs-{time.strftime('%Y%m%dT%H%M%S')}")
@@ -207,6 +223,32 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> b
     return True
 
 
+def kernels_of(provenance: dict) -> str:
+    """The kernels an episode ran on: those recorded, or, before they were, its CPU's widest of AVX2 and AVX-512."""
+    return provenance.get("kernels") or ("AVX-512" if "avx512f" in provenance["cpu"] else CAPABILITY)
+
+
+def machines(done: list[tuple[str, int]]) -> str:
+    """The CPUs the episodes ``done`` ran on, with the kernels, and each motivator's episodes there with their mean CT
+    and update."""
+    runs: dict[tuple[str, str], dict[str, list[tuple[float, float]]]] = {}
+    for name, seed in done:
+        folder = EPISODES / name / str(seed)
+        provenance = json.loads((folder / "manifest.json").read_text())["provenance"]
+        summary = json.loads((folder / "query" / "summary.json").read_text())
+        runs.setdefault((provenance["cpu"], kernels_of(provenance)), {}).setdefault(name, []).append(
+            (summary["mean_computation_s"], summary["mean_update_s"]))
+    names = [n for n in [*MOTIVATORS, *ALBL] if any(n in by for by in runs.values())]
+    rows = [f"| {cpu} | {kernel} | " + " | ".join(
+        f"{len(by[n])}: {mean(c for c, _ in by[n]):.3g} / {mean(u for _, u in by[n]):.3g} s" if n in by else "-"
+        for n in names) + " |"
+        for (cpu, kernel), by in runs.items()]
+    return ("| CPU | kernels | " + " | ".join(names) + " |\n|---|---|" + "---|" * len(names) + "\n"
+            + "\n".join(rows) + "\n\n*The CPUs the episodes ran on (their manifests' provenance), and each motivator's"
+            " episodes there: how many, their mean CT / update per query. A curve is the same on every CPU with the"
+            " same kernels, its seconds are the machine's.*\n\n")
+
+
 def report() -> None:
     """The reports over every committed episode (Takahashi et al. 2018's unpaired test, and the paired one), and,
     where ``ct_reference.csv`` is here, over the six motivators' episodes with the reference implementations' CT;
@@ -217,7 +259,7 @@ def report() -> None:
         return
     core = sum(n in MOTIVATORS for n, _ in done)
     count = (f"{core} of {CORE} episodes (and {len(done) - core} of {len(episodes()) - CORE} ALBL episodes) of"
-             " Takahashi et al. 2018's whole sweep are in.\n\n")
+             " Takahashi et al. 2018's whole sweep are in.\n\n") + machines(done)
     motivators = [str((EPISODES / n).relative_to(ROOT)) for n in MOTIVATORS if (EPISODES / n).is_dir()]
     reports = {test: [str(EPISODES.relative_to(ROOT)), "--test", test] for test in ("unpaired", "paired")}
     if CT_REFERENCE.is_file():  # ALBL has no reference implementation of its own: its arms' CTs would be summed
@@ -241,6 +283,9 @@ def main() -> None:
     os.chdir(ROOT)
     if args.report_only:
         return report()
+    if (capability := kernels()) != CAPABILITY:
+        sys.exit(f"sweep: torch's kernels here are {capability}, not the {CAPABILITY} every committed episode ran on:"
+                 " the curves would differ from the first query on; run the sweep on an x86 CPU with AVX2 and FMA")
     digest = dataset()
     missing = sum(not committed(n, s) for n, s, _ in episodes())
     todo = queue_of_work()[: args.max]
