@@ -112,11 +112,38 @@ def test_an_episode_records_every_commit_it_ran_under(tmp_path: Path) -> None:
     assert (tmp_path / "me" / "4.commits").read_text() == "a1\nb2+changes\n" and not out.exists()
 
 
-def test_every_process_of_the_sweep_runs_torch_on_the_kernels_the_episodes_ran_on() -> None:
+def test_every_process_of_the_sweep_runs_torch_on_the_kernels_it_asks_for() -> None:
     s = sweep()
-    assert s.kernels() == s.CAPABILITY  # an x86 CPU with AVX2: what every CI machine and the sweep's have had
-    env = s.episode_env()
-    assert env["OMP_NUM_THREADS"] == "1" and all(env[k] == v for k, v in s.KERNELS.items())
+    widest = s.dispatched(None)
+    assert widest in s.KERNELS  # an x86 CPU with AVX2 at least, as every CI machine and the sweep's have had
+    for kernels in list(s.KERNELS)[: list(s.KERNELS).index(widest) + 1]:
+        assert s.dispatched(kernels) == kernels
+    env = s.episode_env(s.FIRST)
+    assert env["OMP_NUM_THREADS"] == "1" and all(env[k] == v for k, v in s.KERNELS[s.FIRST].items())
+
+
+def test_a_rerun_runs_on_the_committed_episodes_kernels_and_a_new_episode_on_the_widest() -> None:
+    s = sweep()
+    done = [(n, k) for n, k, _ in s.episodes() if s.committed(n, k)]
+    missing = [(n, k) for n, k, _ in s.episodes() if not s.committed(n, k)]
+    assert s.kernels_for(*done[0], "AVX512") == s.kernels_of(json_of(s, *done[0]))
+    assert s.kernels_for(*missing[0], "AVX512") == "AVX512"
+    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2)"}) == s.FIRST == "AVX2"  # recorded since 2026-12-24
+    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f)", "kernels": "AVX512"}) == "AVX512"
+
+
+def test_an_episode_begun_on_other_kernels_starts_afresh(tmp_path: Path) -> None:
+    s = sweep()
+    out = tmp_path / "me" / "7"
+    assert s.hold(out, "AVX2") is None  # a new run
+    (out / "query").mkdir(parents=True)
+    (out / "query" / "state.pt").write_bytes(b"state")
+    s.ran_under(out, "a1")
+    assert s.hold(out, "AVX2") is None and (out / "query" / "state.pt").is_file()  # resumed on the same kernels
+    aside = s.hold(out, "AVX512")
+    assert aside is not None and not out.exists() and (aside / "query" / "state.pt").read_bytes() == b"state"
+    assert s.commits_file(aside).read_text() == "a1\n" and not s.commits_file(out).exists()
+    assert (tmp_path / "me" / "7.kernels").read_text() == "AVX512\n"
 
 
 def test_the_machines_table_counts_every_committed_episode_once() -> None:
@@ -128,6 +155,9 @@ def test_the_machines_table_counts_every_committed_episode_once() -> None:
               for row in table[2:]]
     assert names == [n for n in [*s.MOTIVATORS, *s.ALBL] if (s.EPISODES / n).is_dir()]
     assert [sum(column) for column in zip(*counts)] == [sum(n == m for m, _ in done) for n in names]
-    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2)"}) == "AVX2"
-    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f avx512_bf16)"}) == "AVX-512"
-    assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f avx512_bf16)", "kernels": "AVX2"}) == "AVX2"
+    unrecorded = [json_of(s, n, k) for n, k in done if "kernels" not in json_of(s, n, k)]
+    assert all("avx512f" not in p["cpu"] for p in unrecorded)  # so FIRST is what they ran on
+
+
+def json_of(s: ModuleType, name: str, seed: int) -> dict:
+    return s.json.loads((s.EPISODES / name / str(seed) / "manifest.json").read_text())["provenance"]

@@ -6,7 +6,7 @@ finishes, rebuild the reports from what is here (with the reference implementati
     python docs/results/takahashi2018/full/sweep.py [--cores 1] [--max N] [--report-only]
 
 Run from the repository root with the project installed (`make setup`). Each episode is one process pinned to
-one core of ``--cores`` with one torch thread (DESIGN §12) and kernels capped at AVX2 (``KERNELS``), run in
+one core of ``--cores`` with one torch thread (DESIGN §12) on the kernels ``KERNELS`` says, run in
 ``outputs/takahashi2018/full/<name>/<seed>`` (a stopped episode resumes from its state.pt there). A finished
 episode's ``manifest.json``, ``query/curve.csv`` and ``query/summary.json`` are copied to
 ``episodes/<name>/<seed>/``, its manifest marked with graspal's commit and the dataset's digest; no state, no dataset
@@ -20,7 +20,7 @@ another kind of CPU, with the same labels and float moments (graspal.core.datase
 script stops and says so. ``data/train/summary.json`` here is the whole-training-set network's summary (the
 asymptote the report draws), from the last machine that rebuilt the dataset.
 Each committed manifest's ``provenance`` names the exact digest of the dataset it ran on, the CPU (model and
-SIMD flags), its kernels (``kernels``; not recorded before 2026-12-24, when every CPU's widest was AVX2), graspal's
+SIMD flags), its kernels (``kernels``; not recorded before 2026-12-24, when every one's was AVX2), graspal's
 commit that finished it and every commit it ran under (``graspal_commits``, kept beside its run dir in
 ``<seed>.commits``: each start of an episode takes the tree's commit then, and a stopped episode resumes at the next
 start's; ``+changes``: with uncommitted changes to graspal/, conf/ or pyproject.toml).
@@ -108,13 +108,19 @@ def commit_of_graspal() -> str:
 BUILD = ["graspal", "+backend=pybullet", "+experiment=takahashi2018", "stages=[collect,label,train]",
          "collect.workers=0"]
 SIMD = ("fma", "avx2", "avx512f", "avx512_bf16", "amx_tile")  # the flags that change float kernels' rounding
-# Torch's (ATen's), oneDNN's and MKL's kernels capped at AVX2, the widest that the CPU of the first 40 episodes had.
-# Left to pick AVX-512 they round otherwise, and an episode differs from query 1 on (ME seed 0 on an AVX-512 EPYC chose
-# another x* there); capped, that EPYC repeated the committed ME, MEIN and EE seed 0 to the last bit over their first
-# 67 to 105 queries, and the whole-training-set network's summary too.
-CAPABILITY = "AVX2"
-KERNELS = {"ATEN_CPU_CAPABILITY": CAPABILITY.lower(), "ONEDNN_MAX_CPU_ISA": CAPABILITY,
-           "MKL_ENABLE_INSTRUCTIONS": CAPABILITY}
+# The kernels an episode's torch, oneDNN and MKL run, narrowest first, by torch's names for them
+# (torch.backends.cpu.get_cpu_capability()), each with the environment that holds all three to it. Kernels round
+# differently, and an episode is another from its first queries on where they do (ME seed 0 chose another x* at
+# query 1 on AVX-512 than on AVX2). So a new episode runs on the widest its machine has and records them
+# (``provenance.kernels``), and a rerun on the committed episode's, so that it can repeat it to the last bit: on an
+# AVX-512 EPYC held to AVX2, ME, MEIN and EE seed 0 repeated their committed curves over their first 105, 74 and 67
+# queries, and the whole-training-set network its summary.
+KERNELS = {
+    "AVX2": {"ATEN_CPU_CAPABILITY": "avx2", "ONEDNN_MAX_CPU_ISA": "AVX2", "MKL_ENABLE_INSTRUCTIONS": "AVX2"},
+    "AVX512": {"ATEN_CPU_CAPABILITY": "avx512", "ONEDNN_MAX_CPU_ISA": "AVX512_CORE",
+               "MKL_ENABLE_INSTRUCTIONS": "AVX512"},
+}
+FIRST = "AVX2"  # the kernels of every episode committed before they were recorded (2026-12-24), and of the dataset
 
 
 def cpu() -> str:
@@ -129,7 +135,7 @@ def dataset() -> str:
     """Build the dataset unless it is there; check it is the one the committed episodes ran on; its digest."""
     if not (DATA / "label" / "train.npz").is_file() or not (DATA / "train" / "summary.json").is_file():
         print(f"sweep: building the dataset in {DATA} (about 7 minutes)", flush=True)
-        subprocess.run([*BUILD, f"hydra.run.dir={DATA}"], env=episode_env(), check=True)
+        subprocess.run([*BUILD, f"hydra.run.dir={DATA}"], env=episode_env(FIRST), check=True)  # the committed network
     built = identity(DATA / "label")
     if DATASET.is_file():
         recorded = json.loads(DATASET.read_text())
@@ -149,15 +155,28 @@ def dataset() -> str:
     return built["digest"]
 
 
-def episode_env() -> dict[str, str]:
-    """The environment of every process the sweep starts: one torch thread (DESIGN §12), kernels capped at KERNELS."""
-    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", **KERNELS}
+def episode_env(kernels: str | None) -> dict[str, str]:
+    """The environment of every process the sweep starts: one torch thread (DESIGN §12) and, unless None, the
+    ``kernels`` of KERNELS."""
+    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", **KERNELS.get(kernels or "", {})}
 
 
-def kernels() -> str:
-    """The CPU capability torch dispatches to in ``episode_env()`` (``AVX2`` where the CPU has AVX2)."""
+def dispatched(kernels: str | None) -> str:
+    """The kernels torch dispatches to in ``episode_env(kernels)``: with None, the widest this CPU has."""
     probe = [sys.executable, "-c", "import torch; print(torch.backends.cpu.get_cpu_capability())"]
-    return subprocess.run(probe, env=episode_env(), capture_output=True, text=True, check=True).stdout.strip()
+    return subprocess.run(probe, env=episode_env(kernels), capture_output=True, text=True, check=True).stdout.strip()
+
+
+def kernels_of(provenance: dict) -> str:
+    """The kernels a committed episode ran on: those its provenance names, or FIRST, before they were recorded."""
+    return provenance.get("kernels", FIRST)
+
+
+def kernels_for(name: str, seed: int, widest: str) -> str:
+    """The kernels an episode runs on: a rerun on the committed episode's, a new one on ``widest``."""
+    if not committed(name, seed):
+        return widest
+    return kernels_of(json.loads((EPISODES / name / str(seed) / "manifest.json").read_text())["provenance"])
 
 
 def columns(curve: Path) -> list[tuple[str, ...]]:
@@ -181,32 +200,54 @@ def ran_under(out: Path, commit: str) -> list[str]:
     return seen
 
 
-def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> bool:
-    """Run (or resume) one episode on ``core`` at the commit the tree is at as it starts, then copy what the report
-    reads into episodes/ (a rerun of RETIME: only if its curve repeats the committed one); whether it was copied
-    in."""
+def set_aside(out: Path, why: str) -> Path:
+    """Move the run in ``out`` (and its record of commits) aside, so that the next try starts afresh."""
+    aside = out.with_name(f"{out.name}.{why}-{time.strftime('%Y%m%dT%H%M%S')}")
+    out.rename(aside)
+    if commits_file(out).is_file():
+        commits_file(out).rename(commits_file(aside))
+    return aside
+
+
+def hold(out: Path, kernels: str) -> Path | None:
+    """Record beside ``out`` that its run is on ``kernels``; where it had run on others, set it aside first (and say
+    where), so that it starts afresh rather than resume on kernels that round otherwise."""
+    record = out.with_name(f"{out.name}.kernels")
+    aside = None
+    if out.is_dir() and record.is_file() and record.read_text().strip() != kernels:
+        aside = set_aside(out, "kernels")
+    record.parent.mkdir(parents=True, exist_ok=True)
+    record.write_text(kernels + "\n")
+    return aside
+
+
+def run(name: str, seed: int, overrides: list[str], core: int, digest: str, kernels: str) -> bool:
+    """Run (or resume, on the same ``kernels``) one episode on ``core`` at the commit the tree is at as it starts,
+    then copy what the report reads into episodes/ (a rerun of RETIME: only if its curve repeats the committed
+    one); whether it was copied in."""
     target = EPISODES / name / str(seed)
     rerun = committed(name, seed)
     out = RUNS / "retime" / name / str(seed) if rerun else RUNS / name / str(seed)
+    aside = hold(out, kernels)
+    if aside is not None:
+        print(f"sweep: {name} seed {seed} had run on other kernels than {kernels}: started afresh ({aside})", flush=True)
     command = ["taskset", "-c", str(core), "graspal", "+experiment=takahashi2018", "stages=[query]",
                f"from_run={DATA}", f"seed={seed}", *overrides, f"hydra.run.dir={out}"]
     commit = commit_of_graspal()  # the tree's, as this episode's process imports it
     commits = ran_under(out, commit)
     resumed = ", resumed" if (out / "query" / "state.pt").is_file() else ""
-    print(f"sweep: {name} seed {seed}{' (rerun to retime)' if rerun else ''} on core {core}{resumed}; its progress"
-          f" bar in {RUNS}/{name}-{seed}.log", flush=True)
+    print(f"sweep: {name} seed {seed}{' (rerun to retime)' if rerun else ''} on core {core}, {kernels}{resumed}; its"
+          f" progress bar in {RUNS}/{name}-{seed}.log", flush=True)
     with (RUNS / f"{name}-{seed}.log").open("a") as log:
-        done = subprocess.run(command, env=episode_env(), stdout=log, stderr=subprocess.STDOUT)
+        done = subprocess.run(command, env=episode_env(kernels), stdout=log, stderr=subprocess.STDOUT)
     if done.returncode != 0:
         print(f"sweep: {name} seed {seed} failed ({done.returncode}); see {RUNS}/{name}-{seed}.log", flush=True)
         return False
-    provenance = {"dataset_digest": digest, "cpu": cpu(), "kernels": CAPABILITY, "graspal_commit": commit,
+    provenance = {"dataset_digest": digest, "cpu": cpu(), "kernels": kernels, "graspal_commit": commit,
                   "graspal_commits": commits}
     if rerun:
         if columns(out / "query" / "curve.csv") != columns(target / "query" / "curve.csv"):
-            aside = out.with_name(f"{seed}.differs-{time.strftime('%Y%m%dT%H%M%S')}")
-            out.rename(aside)  # so that the next try starts afresh rather than resuming the run that differs
-            commits_file(out).rename(commits_file(aside))
+            aside = set_aside(out, "differs")  # so that the next try starts afresh rather than resuming it
             print(f"sweep: {name} seed {seed} rerun is not the committed episode (its {', '.join(SAME)} differ;"
                   f" it is in {aside}): the committed one is kept; find out why before going on", flush=True)
             return False
@@ -221,11 +262,6 @@ def run(name: str, seed: int, overrides: list[str], core: int, digest: str) -> b
     manifest["provenance"] = provenance
     (target / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     return True
-
-
-def kernels_of(provenance: dict) -> str:
-    """The kernels an episode ran on: those recorded, or, before they were, its CPU's widest of AVX2 and AVX-512."""
-    return provenance.get("kernels") or ("AVX-512" if "avx512f" in provenance["cpu"] else CAPABILITY)
 
 
 def machines(done: list[tuple[str, int]]) -> str:
@@ -283,12 +319,23 @@ def main() -> None:
     os.chdir(ROOT)
     if args.report_only:
         return report()
-    if (capability := kernels()) != CAPABILITY:
-        sys.exit(f"sweep: torch's kernels here are {capability}, not the {CAPABILITY} every committed episode ran on:"
-                 " the curves would differ from the first query on; run the sweep on an x86 CPU with AVX2 and FMA")
+    widest = dispatched(None)
+    usable = list(KERNELS)[: list(KERNELS).index(widest) + 1] if widest in KERNELS else []
+    for kernels in usable:
+        if dispatched(kernels) != kernels:
+            sys.exit(f"sweep: torch runs {dispatched(kernels)} kernels in the environment that should hold it to"
+                     f" {kernels} ({KERNELS[kernels]}): it would not repeat the committed episodes")
+    if FIRST not in usable:
+        sys.exit(f"sweep: torch's kernels here are {widest}; the dataset's network and every episode so far ran on"
+                 f" {', '.join(KERNELS)}: run the sweep on an x86 CPU with AVX2 and FMA")
     digest = dataset()
     missing = sum(not committed(n, s) for n, s, _ in episodes())
-    todo = queue_of_work()[: args.max]
+    queued = [(*e, kernels_for(*e[:2], widest)) for e in queue_of_work()]
+    for name, seed, _, kernels in queued:
+        if kernels not in usable:
+            print(f"sweep: {name} seed {seed} ran on {kernels} kernels, which this CPU lacks: its rerun waits for"
+                  " one that has them", flush=True)
+    todo = [e for e in queued if e[3] in usable][: args.max]
     print(f"sweep: {len(episodes()) - missing} of {len(episodes())} episodes committed; {len(todo)} to run on cores"
           f" {args.cores}, {sum(committed(n, s) for n, s, _ in todo)} of them reruns to retime", flush=True)
     RUNS.mkdir(parents=True, exist_ok=True)
@@ -300,10 +347,10 @@ def main() -> None:
     def worker(core: int) -> None:
         while True:
             try:
-                name, seed, overrides = work.get_nowait()
+                name, seed, overrides, kernels = work.get_nowait()
             except queue.Empty:
                 return
-            if not run(name, seed, overrides, core, digest):  # a failure is likely every episode's
+            if not run(name, seed, overrides, core, digest, kernels):  # a failure is likely every episode's
                 print(f"sweep: core {core} stops; rerun the sweep once that is fixed", flush=True)
                 return
             with lock:
