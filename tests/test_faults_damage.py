@@ -15,7 +15,7 @@ from typing import Any, Callable
 import pytest
 import torch
 from conftest import SMALL_QUERY, SMALL_TRAIN, compose_run, run_graspal
-from fault_helpers import GRASPAL, copy_run, one_line, refused
+from fault_helpers import ENV, GRASPAL, copy_run, one_line, refused
 from test_faults_processes import in_namespace
 
 from graspal.app.cli import STAGES
@@ -204,9 +204,12 @@ def pages(run: Path) -> int:
 
 @pytest.fixture(scope="module")
 def trained(collected: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A 2-epoch train run, uninterrupted."""
+    """A 2-epoch train run, uninterrupted: by the command, with the environment (one torch thread) of the runs it is
+    compared with, since the reduction order, and so the last bits, may change with the thread count (they do on
+    AVX-512 kernels)."""
     reference = tmp_path_factory.mktemp("trained")
-    run_pipeline(compose_run([*TRAIN, f"from_run={collected}"]), reference, STAGES)
+    done = run_graspal(*TRAIN, f"from_run={collected}", f"hydra.run.dir={reference}", cwd=reference, env=ENV)
+    assert done.returncode == 0, done.stderr[-3000:]
     return reference
 
 
