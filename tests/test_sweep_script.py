@@ -132,6 +132,16 @@ def test_a_rerun_runs_on_the_committed_episodes_kernels_and_a_new_episode_on_the
     assert s.kernels_of({"cpu": "AMD EPYC (fma avx2 avx512f)", "kernels": "AVX512"}) == "AVX512"
 
 
+def test_an_avx512_cpu_runs_new_episodes_on_avx512_and_reruns_on_avx2_and_an_avx2_cpu_all_on_avx2() -> None:
+    s = sweep()
+    queue = [e[:2] for e in s.queue_of_work()]
+    for widest in ("AVX2", "AVX512"):
+        plan = s.plan(widest)
+        assert [e[:2] for e in plan] == queue  # every committed episode ran on AVX2, which both have
+        assert all(k == ("AVX2" if s.committed(n, seed) else widest) for n, seed, _, k in plan)
+    assert s.plan("DEFAULT") == [] and s.usable("AVX512") == ["AVX2", "AVX512"] and s.usable("AVX2") == ["AVX2"]
+
+
 def test_an_episode_begun_on_other_kernels_starts_afresh(tmp_path: Path) -> None:
     s = sweep()
     out = tmp_path / "me" / "7"

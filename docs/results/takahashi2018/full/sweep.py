@@ -200,6 +200,22 @@ def ran_under(out: Path, commit: str) -> list[str]:
     return seen
 
 
+def usable(widest: str) -> list[str]:
+    """The kernels of KERNELS a CPU whose widest are ``widest`` can run."""
+    return list(KERNELS)[: list(KERNELS).index(widest) + 1] if widest in KERNELS else []
+
+
+def plan(widest: str) -> list[tuple[str, int, list[str], str]]:
+    """What queue_of_work() asks for, each with the kernels it runs on, on a CPU whose widest are ``widest``; less
+    the reruns of episodes whose kernels that CPU lacks (each said)."""
+    queued = [(*e, kernels_for(*e[:2], widest)) for e in queue_of_work()]
+    for name, seed, _, kernels in queued:
+        if kernels not in usable(widest):
+            print(f"sweep: {name} seed {seed} ran on {kernels} kernels, which this CPU lacks: its rerun waits for"
+                  " one that has them", flush=True)
+    return [e for e in queued if e[3] in usable(widest)]
+
+
 def set_aside(out: Path, why: str) -> Path:
     """Move the run in ``out`` (and its record of commits) aside, so that the next try starts afresh."""
     aside = out.with_name(f"{out.name}.{why}-{time.strftime('%Y%m%dT%H%M%S')}")
@@ -320,24 +336,18 @@ def main() -> None:
     if args.report_only:
         return report()
     widest = dispatched(None)
-    usable = list(KERNELS)[: list(KERNELS).index(widest) + 1] if widest in KERNELS else []
-    for kernels in usable:
+    for kernels in usable(widest):
         if dispatched(kernels) != kernels:
             sys.exit(f"sweep: torch runs {dispatched(kernels)} kernels in the environment that should hold it to"
                      f" {kernels} ({KERNELS[kernels]}): it would not repeat the committed episodes")
-    if FIRST not in usable:
-        sys.exit(f"sweep: torch's kernels here are {widest}; the dataset's network and every episode so far ran on"
-                 f" {', '.join(KERNELS)}: run the sweep on an x86 CPU with AVX2 and FMA")
+    if FIRST not in usable(widest):
+        sys.exit(f"sweep: torch's kernels here are {widest}; the dataset's network and the first episodes ran on"
+                 f" {FIRST}: run the sweep on an x86 CPU with AVX2 and FMA")
     digest = dataset()
     missing = sum(not committed(n, s) for n, s, _ in episodes())
-    queued = [(*e, kernels_for(*e[:2], widest)) for e in queue_of_work()]
-    for name, seed, _, kernels in queued:
-        if kernels not in usable:
-            print(f"sweep: {name} seed {seed} ran on {kernels} kernels, which this CPU lacks: its rerun waits for"
-                  " one that has them", flush=True)
-    todo = [e for e in queued if e[3] in usable][: args.max]
+    todo = plan(widest)[: args.max]
     print(f"sweep: {len(episodes()) - missing} of {len(episodes())} episodes committed; {len(todo)} to run on cores"
-          f" {args.cores}, {sum(committed(n, s) for n, s, _ in todo)} of them reruns to retime", flush=True)
+          f" {args.cores}, {sum(committed(n, s) for n, s, *_ in todo)} of them reruns to retime", flush=True)
     RUNS.mkdir(parents=True, exist_ok=True)
     work: queue.Queue = queue.Queue()
     for episode in todo:
