@@ -169,6 +169,7 @@ DAMAGED_RECORDS = {  # name -> (field, value, what the line names)
     "seconds a string": ("seconds", "fast", "seconds='fast'"),
     "an unknown status": ("status", "finished", "status='finished'"),
     "threads a bool": ("torch_threads", True, "torch_threads=True"),
+    "kernels a number": ("torch_kernels", 2, "torch_kernels=2"),
 }
 
 

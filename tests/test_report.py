@@ -303,12 +303,14 @@ def test_a_network_trained_with_several_seeds_shows_the_spread_of_its_runs(tmp_p
     assert float(row["novel_objects_per_trial_accuracy_sd"]) == pytest.approx(0.1 / 2 ** 0.5)
 
 
-def test_the_report_names_the_torch_thread_counts_its_runs_ran_on(tmp_path: Path):
-    for i, threads in enumerate((2, 1, 2, 0)):  # 0: a manifest from before the count was recorded
+def test_the_report_names_the_torch_thread_counts_and_kernels_its_runs_ran_on(tmp_path: Path):
+    # 0 and "": a manifest from before the count, or the kernels, were recorded
+    for i, (threads, kernels) in enumerate(((2, "AVX512"), (1, "AVX2"), (2, ""), (0, "AVX2"))):
         job = tmp_path / "sweep" / str(i)
         _train_job(job, "conv3", i, 0.9)
         record = RunDir(job).done("train")
-        record.torch_threads = threads
+        record.torch_threads, record.torch_kernels = threads, kernels
         RunDir(job).write("train", record)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
-    assert "problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count).\n" in md
+    assert ("problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count). Torch kernels: AVX2,"
+            " AVX512 (results depend on them).\n") in md

@@ -156,6 +156,15 @@ def threads() -> tuple[int, dict[str, str]]:
     return torch.get_num_threads(), {k: os.environ[k] for k in THREAD_ENV if k in os.environ}
 
 
+def kernels() -> str:
+    """The CPU kernels torch dispatches to ("AVX2", "AVX512", ...): wider ones round otherwise, and an episode's
+    near ties in x* break otherwise from its first queries on; ATEN_CPU_CAPABILITY (with oneDNN's and MKL's own
+    caps) holds them narrower."""
+    import torch
+
+    return torch.backends.cpu.get_cpu_capability()
+
+
 def route_lightning() -> None:
     """Lightning's log records through graspal's handlers alone, each printed once in graspal's format: the
     ``lightning`` logger's own console handler (its "INFO: …" copies) is removed once Lightning is imported."""
@@ -234,10 +243,14 @@ def _run_stages(cfg: DictConfig, run: RunDir, plans: list[Plan], fabric: Any, op
         p.record.options, p.record.overrides = dict(options or {}), list(overrides or [])
         p.record.task_name, p.record.tags = str(cfg.task_name), [str(t) for t in cfg.tags]
         p.record.torch_threads, p.record.thread_env = threads()
+        p.record.torch_kernels = kernels()
         if p.earlier is not None and p.earlier.torch_threads not in (0, p.record.torch_threads):
             log.warning("stage %s: resumed on %d torch threads, its earlier attempt ran on %d: results may differ"
                         " from an uninterrupted run's (reduction order)", name, p.record.torch_threads,
                         p.earlier.torch_threads)
+        if p.earlier is not None and p.earlier.torch_kernels not in ("", p.record.torch_kernels):
+            log.warning("stage %s: resumed on %s kernels, its earlier attempt ran on %s: results may differ from an"
+                        " uninterrupted run's (rounding)", name, p.record.torch_kernels, p.earlier.torch_kernels)
         run.write(name, p.record)
         start = time.perf_counter()
         ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))

@@ -113,6 +113,7 @@ class StageRecord:
     tags: list[str] = field(default_factory=list)  # the run's tags (tags=[a,b])
     torch_threads: int = 0  # torch's intra-op threads it ran with (results depend on them); 0: not recorded
     thread_env: dict[str, str] = field(default_factory=dict)  # OMP_NUM_THREADS, MKL_NUM_THREADS where set
+    torch_kernels: str = ""  # the CPU kernels torch dispatched to ("AVX2", "AVX512": results depend on them); "": none
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:

@@ -37,6 +37,7 @@ class Job:
     task_name: str = ""  # the run's task_name and tags, as its manifest records them
     tags: tuple[str, ...] = ()
     torch_threads: int = 0  # the stage's torch thread count, as its manifest records it (0: not recorded)
+    torch_kernels: str = ""  # the CPU kernels torch dispatched to, as its manifest records them ("": not recorded)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -146,7 +147,8 @@ def _load_train(path: Path) -> TrainRun:
     epoch, acc = artifacts.read_metrics(path / "train")
     novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
     near = artifacts.read_novel_objects(path / "train", "near") if OBJECT_TABLES["near"].of_run(path).is_file() else None
-    job = Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags), record.torch_threads)
+    job = Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags), record.torch_threads,
+              record.torch_kernels)
     return TrainRun(job, epoch, acc, novel, summary.scores, summary.warnings, near)
 
 
@@ -164,7 +166,8 @@ def _load_query(path: Path) -> QueryRun:
     trained = artifacts.read_train_summary(Path(train)) if train else None
     asymptote = None if trained is None else (
         trained.validation_asymptote if summary.test_set == "val" else trained.asymptote)
-    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags), record.torch_threads)
+    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags), record.torch_threads,
+              record.torch_kernels)
     return QueryRun(job, curve, asymptote, _arms(path, rows), summary.test_set)
 
 

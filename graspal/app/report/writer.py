@@ -376,6 +376,7 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
     jobs = [r.job for r in (*sweep.query, *sweep.train)]
     tasks, tags = sorted({j.task_name for j in jobs if j.task_name}), sorted({t for j in jobs for t in j.tags})
     threads = sorted({j.torch_threads for j in jobs if j.torch_threads})
+    kernels = sorted({j.torch_kernels for j in jobs if j.torch_kernels})
     title = TITLE if measured is None else CT_TITLE
     rep.add(Heading(title, 1))
     if episodes:
@@ -385,7 +386,8 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         f"episode(s) of {len(order)} motivator(s), {len(sweep.train)} training run(s), "
         f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
         + (f" Tags: {', '.join(tags)}." if tags else "")
-        + (f" Torch threads: {', '.join(map(str, threads))} (results depend on the count)." if threads else "")))
+        + (f" Torch threads: {', '.join(map(str, threads))} (results depend on the count)." if threads else "")
+        + (f" Torch kernels: {', '.join(kernels)} (results depend on them)." if kernels else "")))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
         _query_sections(rep, episodes, chosen, test)
