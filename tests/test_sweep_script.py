@@ -27,7 +27,7 @@ def sweep() -> ModuleType:
     return script("sweep")
 
 
-def test_the_queue_runs_ct_reruns_then_the_sixty_then_the_other_reruns_then_albl() -> None:
+def test_the_queue_runs_ct_reruns_then_the_sixty_then_albl_then_the_other_reruns() -> None:
     s = sweep()
     queue = [(name, seed) for name, seed, _ in s.queue_of_work()]
     assert len(queue) == len(set(queue))
@@ -37,7 +37,7 @@ def test_the_queue_runs_ct_reruns_then_the_sixty_then_the_other_reruns_then_albl
     assert {(n, k) for n, k, _ in s.episodes()} - committed <= set(queue)  # every missing episode is queued
     kind = ["ct rerun" if e in reruns and s.RETIME[e][0] else "rerun" if e in reruns
             else "core" if e[0] in s.MOTIVATORS else "albl" for e in queue]
-    order = ["ct rerun", "core", "rerun", "albl"]
+    order = ["ct rerun", "core", "albl", "rerun"]
     assert kind == sorted(kind, key=order.index)
 
 

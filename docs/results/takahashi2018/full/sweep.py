@@ -64,8 +64,9 @@ CORE = len(MOTIVATORS) * len(SEEDS)  # the 60 episodes of Takahashi et al.'s Tab
 # Committed episodes whose measured times include a stop of their process (SIGSTOP, to time other work quietly)
 # from before graspal.core.clock left stops out, or a core shared with other work: each is rerun in retime/,
 # and replaces the committed one only where its curve is the same to the last bit but for the times. A stop in
-# CT moves ALC(Q_t): rerun first; one in the update changes only Table II's update column: rerun once the 60 are
-# in (as is a shared core's few seconds of CT).
+# CT moves ALC(Q_t): rerun first; one in the update changes only Table II's update column (as does a shared core's
+# few seconds of CT): rerun last, after ALBL's episodes, since a rerun must run on its episode's kernels (AVX2, which
+# every CPU has) while a new episode takes the widest kernels of the machine at hand (3-4x faster on AVX-512).
 RETIME = {("ee", 2): (True, "query 745's CT holds a 295 s stop"),
           **{(name, seed): (False, "its update times hold stops (1,281 to 5,051 s an episode)")
              for name, seed in [("me", 2), ("me", 3), ("medo", 2), ("medo", 3), ("mein", 2), ("random", 1)]},
@@ -95,7 +96,7 @@ def queue_of_work() -> list[tuple[str, int, list[str]]]:
     rerun = [e for e in every if e[:2] in RETIME and committed(e[0], e[1]) and not retimed(e[0], e[1])]
     first = [e for e in rerun if RETIME[e[:2]][0]]
     core = [e for e in missing if e[0] in MOTIVATORS]
-    return first + core + [e for e in rerun if e not in first] + [e for e in missing if e not in core]
+    return first + core + [e for e in missing if e not in core] + [e for e in rerun if e not in first]
 
 
 def commit_of_graspal() -> str:
