@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import re
 from pathlib import Path
 from types import ModuleType
 
@@ -71,6 +72,14 @@ def test_the_committed_comparison_is_the_one_the_committed_reports_give() -> Non
     assert claims == 27 and table1.count("\n| ") == 1 + claims  # the header and each of 000's results
     drawn = c.alc_figure(c.table2("unpaired"), c.table2("reference_ct"))
     assert drawn[:8] == b"\x89PNG\r\n\x1a\n" and f"]({c.FIGURE})" in text and (c.REPORT / c.FIGURE).is_file()
+
+
+def test_the_readmes_count_the_episodes_the_report_counts() -> None:
+    """The READMEs' account of the sweep is written by hand at each stop: it must speak of the episodes that are in."""
+    count = (FULL / "report" / "unpaired" / "report.md").read_text().split(" of 60 episodes")[0]
+    for readme in (REPO / "README.md", FULL / "README.md"):
+        stated = set(re.findall(r"(\d+) of 60 episodes (?:are )?in", readme.read_text()))
+        assert stated == {count}, (readme, stated, count)
 
 
 def test_the_papers_tables_agree_with_each_other() -> None:

@@ -173,7 +173,7 @@ def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
                 f"{LABEL[n]} {t:.3f} and {o:.3f}" for n, (t, o) in ratio.items()) + ". Under 000's definition of "
             "Q_t (x = t · queries + CT), a motivator whose CT is a small part of t has nearly the same curve on "
             "both axes, only scaled, so its ALC barely moves: graspal's move by at most "
-            f"{max(abs(o - 1) for _, o in ratio.values()):.2%}. 000's ME and R (CT 0.02 s and 8e-5 s) lose about 6% "
+            f"{100 * max(abs(o - 1) for _, o in ratio.values()):.2g}%. 000's ME and R (CT 0.02 s and 8e-5 s) lose about 6% "
             "from Q_A to Q_30 all the same, and have the same ALC at Q_30 as at Q_1 (0.761 and 0.760; 0.708 and "
             "0.708). No linear time axis gives both; one on which every t gives the same normalised area, a "
             "logarithmic one (as Guyon et al.'s active learning challenge scores ALC), would. 000 does not say; "
