@@ -312,5 +312,7 @@ def test_the_report_names_the_torch_thread_counts_and_kernels_its_runs_ran_on(tm
         record.torch_threads, record.torch_kernels = threads, kernels
         RunDir(job).write("train", record)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
-    assert ("problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count). Torch kernels: AVX2,"
-            " AVX512 (results depend on them).\n") in md
+    assert ("problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count); not recorded for 1 of 4"
+            " run(s). Torch kernels: AVX2, AVX512 (results depend on them); not recorded for 1 of 4 run(s).\n") in md
+    alone = write_report([tmp_path / "sweep" / "2"], tmp_path / "alone").read_text()  # none records its kernels
+    assert "Torch threads: 2 (results depend on the count).\n" in alone and "Torch kernels" not in alone

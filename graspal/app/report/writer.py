@@ -44,6 +44,17 @@ def paper_order(names: set[str]) -> list[str]:
     return sorted(names, key=lambda n: (ranks.get(n.split(" ")[0], len(ranks)), n))
 
 
+def _recorded(what: str, values: Sequence[int | str | None], why: str) -> str:
+    """A sentence naming the distinct recorded ``values`` of every job (None: its manifest predates the record), and
+    how many jobs lack one: a report whose runs mix settings must not speak for all of them with some."""
+    named = sorted({v for v in values if v is not None})
+    if not named:
+        return ""
+    missing = sum(v is None for v in values)
+    return (f" {what}: {', '.join(map(str, named))} ({why})" + (f"; not recorded for {missing} of {len(values)} run(s)"
+                                                                if missing else "") + ".")
+
+
 def _ct_line(ct: MeasuredCT | None, motivators: Iterable[str]) -> str:
     """The report's first line: which CT the Q_t axes and Table II use."""
     if ct is not None:
@@ -375,8 +386,6 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
 
     jobs = [r.job for r in (*sweep.query, *sweep.train)]
     tasks, tags = sorted({j.task_name for j in jobs if j.task_name}), sorted({t for j in jobs for t in j.tags})
-    threads = sorted({j.torch_threads for j in jobs if j.torch_threads})
-    kernels = sorted({j.torch_kernels for j in jobs if j.torch_kernels})
     title = TITLE if measured is None else CT_TITLE
     rep.add(Heading(title, 1))
     if episodes:
@@ -386,8 +395,8 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         f"episode(s) of {len(order)} motivator(s), {len(sweep.train)} training run(s), "
         f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
         + (f" Tags: {', '.join(tags)}." if tags else "")
-        + (f" Torch threads: {', '.join(map(str, threads))} (results depend on the count)." if threads else "")
-        + (f" Torch kernels: {', '.join(kernels)} (results depend on them)." if kernels else "")))
+        + _recorded("Torch threads", [j.torch_threads or None for j in jobs], "results depend on the count")
+        + _recorded("Torch kernels", [j.torch_kernels or None for j in jobs], "results depend on them")))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
         _query_sections(rep, episodes, chosen, test)
