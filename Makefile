@@ -24,5 +24,9 @@ setup: $(VENV)/.test-extras
 run: $(BIN)/graspal
 	$(BIN)/graspal +backend=pybullet motivator=hybrid
 
+# The tests on TEST_WORKERS processes (each file on one, so its fixtures are built once), then those marked
+# `alone` (wall-clock rates and timings) with nothing beside them.
+TEST_WORKERS ?= 2
 test: $(VENV)/.test-extras
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile -m "not alone"
+	$(BIN)/python -m pytest -m alone

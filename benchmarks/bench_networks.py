@@ -59,12 +59,13 @@ def batch(net: ConvNet, size: int) -> tuple[torch.Tensor, ...]:
     return z, g, 0.3 * torch.rand(size, 1, generator=gen), torch.randint(0, 2, (size,), generator=gen)
 
 
-def train_rate(net: ConvNet, seconds: float) -> float:
-    """Training samples/s of ``net``: the query stage's TorchUpdate steps (Adam, α = 1e-4) on one batch."""
+def train_rate(net: ConvNet, seconds: float, windows: int = 10) -> float:
+    """Training samples/s of ``net``: the query stage's TorchUpdate steps (Adam, α = 1e-4) on one batch, the best
+    of ``windows`` windows (each of two steps at least)."""
     z, g, s, y = batch(net, BATCH)
     update = TorchUpdate(net, "adam", 1e-4, BATCH)
     pool, rows, generator = Pool(z=z, g=g, s=s, y=y), np.arange(BATCH), torch.Generator().manual_seed(0)
-    return BATCH * rate(lambda: update(net, pool, rows, 1, generator), seconds)
+    return BATCH * rate(lambda: update(net, pool, rows, 1, generator), seconds, windows)
 
 
 NETWORKS = {"conv1": ConvNet.Config(conv_layers=1), "conv3": ConvNet.Config(conv_layers=3),

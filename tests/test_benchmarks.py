@@ -82,7 +82,7 @@ def test_the_clock_benchmark_prints_each_part_with_the_heartbeat_stopped_and_bea
 
 def test_the_train_benchmark_prints_the_fit_to_step_ratio() -> None:
     out = subprocess.run([sys.executable, str(REPO / "benchmarks" / "bench_train.py"), "--epochs", "1", "--trials", "4",
-                          "--frames", "4", "--repeats", "1", "--seconds", "0.2", "--threads", "1"],
+                          "--frames", "4", "--repeats", "1", "--seconds", "0.2", "--windows", "1", "--threads", "1"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rows = [line.split(" | ") for line in out.splitlines() if line.startswith("| conv")]
     assert [row[0] for row in rows] == ["| conv1", "| conv3", "| conv3+probes"]

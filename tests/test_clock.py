@@ -24,6 +24,7 @@ from graspal.core.artifacts import read_curve
 from graspal.core.clock import CLOCK, GAP, TICK
 from graspal.motivators.base import QueryContext
 
+pytestmark = pytest.mark.alone  # each test times a child to a tick
 STOP = 2.0  # seconds each test holds its process stopped
 SCORING = 0.3  # CPU seconds of the stopped episode's motivator at each query
 CHILD = textwrap.dedent("""

@@ -35,8 +35,10 @@ from graspal.app.orchestrator import run_pipeline
 from graspal.app.report.runs import load_sweep
 from graspal.app.rundir import LOCK
 from graspal.core import artifacts
+from graspal.query.state import STATE, read_state
 from graspal.recording import read_trials, scan
 
+ALONE = pytest.mark.alone  # a refusal timed to the second, workers given 5 s to end
 COLLECT = ["+backend=pybullet", "stages=[collect]", "collect.trials=4", "collect.workers=2", *SMALL_IMAGES]
 QUERY = ["stages=[query]", *SMALL_QUERY, "query.budget=30"]  # long enough to be met by a second process
 
@@ -75,16 +77,19 @@ def contended(tmp_path_factory: pytest.TempPathFactory) -> dict:
     return result
 
 
+@ALONE
 def test_a_second_process_is_refused_in_under_a_second_naming_the_holder(contended: dict) -> None:
     refused(lambda: (_ for _ in ()).throw(contended["error"]), str(contended["run"]),
             f"in use by process {contended['pid']}")
     assert contended["seconds"] < 1.0
 
 
+@ALONE
 def test_a_second_command_is_refused_in_one_line(contended: dict) -> None:
     one_line(contended["command"], 2, str(contended["run"]), f"in use by process {contended['pid']}")
 
 
+@ALONE
 def test_the_first_collect_finishes_with_its_data_intact(contended: dict) -> None:
     rc, stderr = contended["first"]
     assert rc == 0 and not said(stderr), stderr[-3000:]
@@ -123,6 +128,7 @@ def start_collect(run: Path, cwd: Path) -> subprocess.Popen:
     return proc
 
 
+@ALONE
 def test_killed_and_interrupted_collects_leave_no_worker_and_resume_to_the_same_trials(tmp_path: Path) -> None:
     reference, run = tmp_path / "reference", tmp_path / "run"
     run_pipeline(compose_run(KILLED), reference, STAGES)  # the uninterrupted run, in this process
@@ -147,6 +153,7 @@ def curve_of(run: Path) -> list[tuple]:
     return [(r.query, r.labelled, r.accuracy, r.index, r.label) for r in artifacts.read_curve(run / "query")]
 
 
+@ALONE
 def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path, collected: Path, capsys) -> None:
     reference = tmp_path / "reference"
     run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), reference, STAGES)
@@ -160,7 +167,8 @@ def test_two_queries_on_one_directory_and_a_killed_query_resumes(tmp_path: Path,
     wait_for(lambda: (run / "query" / "state.pt").is_file(), 120, "the first query's state")
     kill(first, signal.SIGKILL)  # killed mid-episode (or just after it): the rerun resumes to the same curve
     first.wait()
-    done, queries = len(curve_of(run)) - 1, len(curve_of(reference)) - 1
+    # the state is what a resume restores: curve.csv, written just after it, is a row short after a kill between them
+    done, queries = len(read_state(run / "query" / STATE)["curve"]) - 1, len(curve_of(reference)) - 1
     capsys.readouterr()
     run_pipeline(compose_run([*QUERY, f"from_run={collected}"]), run, STAGES)
     assert curve_of(run) == curve_of(reference)

@@ -60,7 +60,9 @@ def test_make_run_and_make_test_are_the_commands_the_readme_names() -> None:
     assert f"make run # = graspal {' '.join(MAIN_JOB)}" in " ".join(README.split())
     makefile = (REPO / "Makefile").read_text()
     assert re.search(rf"^run:.*\n\t\$\(BIN\)/graspal {re.escape(' '.join(MAIN_JOB))}$", makefile, re.M)
-    assert re.search(r"^test:.*\n\t\$\(BIN\)/python -m pytest$", makefile, re.M)
+    # every test, in two runs: the parallel one and then those marked `alone`, with nothing beside them
+    assert re.search(r'^test:.*\n\t\$\(BIN\)/python -m pytest -n \$\(TEST_WORKERS\) --dist loadfile -m "not alone"\n'
+                     r"\t\$\(BIN\)/python -m pytest -m alone$", makefile, re.M)
     assert "make test" in (REPO / ".ci" / "run").read_text()
 
 

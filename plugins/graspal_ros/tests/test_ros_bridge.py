@@ -83,6 +83,7 @@ def test_depth_codec_through_real_messages() -> None:
         codec.depth_image(ros.Image(height=1, width=1, encoding="rgb8", step=3, data=b"abc"), "/d")
 
 
+@pytest.mark.alone
 def test_free_running_robot_closes_the_loop_at_its_rate(roscore: Roscore) -> None:
     # Depth at the 10 Hz the trial records (every 4th 40 Hz period): a 160×120 TinyRenderer frame takes
     # about 19 ms on a 2-core CI machine, too long to render in every 25 ms period besides the physics.

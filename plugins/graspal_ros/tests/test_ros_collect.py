@@ -33,6 +33,7 @@ def run(*args: str, env: dict[str, str], timeout: float = 120) -> subprocess.Com
     return subprocess.run(argv, env=full, capture_output=True, text=True, timeout=timeout, check=False)
 
 
+@pytest.mark.alone  # the driver's state answers timed to the second
 def test_collect_over_ros_agrees_with_pybullet(driver: DriverProcess, roscore: Roscore, plugin_path: Path,
                                                tmp_path: Path) -> None:
     common = ("stages=[collect]", "collect.trials=3")
@@ -62,6 +63,7 @@ def test_collect_over_ros_agrees_with_pybullet(driver: DriverProcess, roscore: R
     assert {t.label for t in ros_trials} == {0, 1}  # both outcomes occur among the three
 
 
+@pytest.mark.alone  # the driver's state answers timed to the second
 def test_killed_driver_discards_the_trial_and_keeps_the_finished_ones(roscore: Roscore, plugin_path: Path,
                                                                       tmp_path: Path) -> None:
     shard = tmp_path / "collect" / "shard-0.mcap"
