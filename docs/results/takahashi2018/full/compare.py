@@ -164,8 +164,8 @@ def asymptote_section(own: dict[str, dict[str, str]]) -> list[str]:
     return ["## The asymptote, the base rate, and Q_30 against Q_A", "",
             f"Test accuracy with the whole training set as L: 000 {PAPER_ASYMPTOTE:.3f}, graspal {ours:.3f} (its "
             f"sealed test objects, per sample). graspal's base rate there (always the majority class) is {majority:.3f}, and "
-            f"the networks trained on the ten initial labels (query 0) score {scored} (the "
-            f"mean over each motivator's episodes): every curve starts just above the base rate, with "
+            f"the networks trained on the ten initial labels (query 0) score {scored} (the mean over each "
+            f"motivator's episodes): each motivator's mean curve starts just above the base rate, with "
             f"{ours - max(start):.3f} to climb. 000 gives neither its base rate nor its query-0 accuracy; its Random "
             f"ALC(Q_A) lies {PAPER_ASYMPTOTE - PAPER_ALC['random'][0][0]:.3f} below its asymptote, graspal's "
             f"{ours - float(own['random']['alc_Q_A_mean']):.3f}.", "",
