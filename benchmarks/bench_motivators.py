@@ -37,6 +37,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from bench_query import cpu  # noqa: E402  (the CPU line of the query benchmark)
 
 from graspal.app.report.ct import write_ct  # noqa: E402
+from graspal.core import machine  # noqa: E402
 from graspal.core.pool import Candidates  # noqa: E402
 from graspal.motivators import fast, fast_lookahead, reference  # noqa: E402
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
@@ -144,12 +145,12 @@ def arguments() -> argparse.Namespace:
 
 def csv_rows(args: argparse.Namespace, rows: list[tuple]) -> list[dict[str, object]]:
     """The --csv file's rows (graspal.app.report.ct.COLUMNS): median wall seconds and what they were measured at."""
-    machine = {"subset": args.subset, "evaluation": args.evaluation, "batch": args.batch, "passes": args.passes,
-               "samples": args.samples, "height": args.height, "width": args.width, "dropout": args.dropout,
-               "threads": torch.get_num_threads(), "cpu": cpu().removeprefix("CPU "), "torch": torch.__version__}
+    measured_at = {"subset": args.subset, "evaluation": args.evaluation, "batch": args.batch, "passes": args.passes,
+                   "samples": args.samples, "height": args.height, "width": args.width, "dropout": args.dropout,
+                   "threads": torch.get_num_threads(), "cpu": machine.cpu(), "torch": torch.__version__}
     return [{"motivator": name, "reference_s": t_ref[0], "fast_s": t_fast[0],
              "reference_repeats": args.slow_repeats if name in SLOW else args.repeats, "fast_repeats": args.repeats,
-             **machine} for name, t_ref, t_fast, *_ in rows]
+             **measured_at} for name, t_ref, t_fast, *_ in rows]
 
 
 def main() -> None:

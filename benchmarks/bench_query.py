@@ -35,6 +35,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_networks import matmul_gflops  # noqa: E402  (the same matmul rate as the network benchmark)
 
+from graspal.core import machine  # noqa: E402
 from graspal.core.pool import Pool  # noqa: E402
 from graspal.motivators.base import QueryContext, UpdateRule  # noqa: E402
 from graspal.motivators.entropy import MaxEntropy  # noqa: E402
@@ -117,8 +118,7 @@ class Query:
 
 def bf16_support() -> str | None:
     """Why bf16 autocast is not measured here (None: the CPU computes bf16 natively, AMX or AVX512-BF16)."""
-    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    if "amx_bf16" in flags or "avx512_bf16" in flags:
+    if {"amx_bf16", "avx512_bf16"} & machine.cpuinfo()[1]:
         return None
     capability = torch.backends.cpu.get_cpu_capability()
     return (f"skipped: this CPU has neither AMX nor AVX512-BF16 (torch reports {capability}), so bf16 runs in "
@@ -126,12 +126,8 @@ def bf16_support() -> str | None:
 
 
 def cpu() -> str:
-    """The CPU's model name and the vector flags that decide float32 and bf16 speed, from /proc/cpuinfo."""
-    info = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    model = next((line.split(":", 1)[1].strip() for line in info.splitlines() if line.startswith("model name")), "?")
-    flags = next((line.split(":", 1)[1].split() for line in info.splitlines() if line.startswith("flags")), [])
-    shown = [f for f in flags if f.startswith(("avx", "amx", "fma"))]
-    return f"CPU {model} ({os.cpu_count()} cores; flags {' '.join(shown) or 'none of avx/fma/amx'})"
+    """The header's CPU line: its model, the flags that decide float32 and bf16 speed, and its cores."""
+    return f"CPU {machine.cpu()}, {os.cpu_count()} cores"
 
 
 def row(name: str, seconds: float, flops: float | None, gflops: float) -> str:

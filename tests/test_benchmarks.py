@@ -10,6 +10,7 @@ from pathlib import Path
 
 from conftest import REPO
 from graspal.app.report.ct import read_ct
+from graspal.core import machine
 
 
 def test_the_motivator_benchmark_prints_its_table() -> None:
@@ -35,7 +36,8 @@ def test_the_motivator_benchmark_writes_the_ct_file_the_report_reads(tmp_path: P
     with path.open(newline="") as f:
         written = list(csv.DictReader(f))
     assert [r["motivator"] for r in written] == ["me", "ee lookahead=head", "random"]
-    cpu = next(line for line in out.splitlines() if line.startswith("CPU ")).removeprefix("CPU ")
+    cpu = machine.cpu()
+    assert f"CPU {cpu}, " in out  # the header's CPU, as the file records it
     assert {(r["subset"], r["evaluation"], r["batch"], r["passes"], r["samples"], r["height"], r["width"],
              r["threads"], r["cpu"]) for r in written} == {("4", "2", "4", "2", "2", "60", "80", "1", cpu)}
     for row, r in zip(rows, written):  # the table's medians, at full precision

@@ -170,6 +170,7 @@ DAMAGED_RECORDS = {  # name -> (field, value, what the line names)
     "an unknown status": ("status", "finished", "status='finished'"),
     "threads a bool": ("torch_threads", True, "torch_threads=True"),
     "kernels a number": ("torch_kernels", 2, "torch_kernels=2"),
+    "cpu a list": ("cpu", ["AMD EPYC"], "cpu=['AMD EPYC']"),
 }
 
 

@@ -16,6 +16,7 @@ from graspal.app.plugins import pipeline_order
 from graspal.app.stage import Stage, StageContext
 from graspal.app.stages.collect import CollectConfig
 from graspal.app.stages.label import LabelConfig
+from graspal.core import machine
 from graspal.core.errors import InputError
 from graspal.core.errors import ConfigError
 from graspal.query.config import QueryConfig
@@ -201,14 +202,16 @@ def keep_threads() -> Iterator[None]:
     torch.set_num_threads(before)
 
 
-def test_every_stage_records_its_thread_count_and_kernels(make_config, tmp_path: Path, monkeypatch, keep_threads) -> None:
+def test_every_stage_records_its_thread_count_kernels_and_cpu(make_config, tmp_path: Path, monkeypatch,
+                                                               keep_threads) -> None:
     monkeypatch.setenv("OMP_NUM_THREADS", "3")
     monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
     torch.set_num_threads(3)
     run_pipeline(make_config([*BARE, "stages=[collect,label]", "collect.trials=2"]), tmp_path, stage_set())
     stages = json.loads((tmp_path / "manifest.json").read_text())["stages"]
-    assert {n: (s["torch_threads"], s["thread_env"], s["torch_kernels"]) for n, s in stages.items()} == {
-        n: (3, {"OMP_NUM_THREADS": "3"}, torch.backends.cpu.get_cpu_capability()) for n in ("collect", "label")}
+    assert {n: (s["torch_threads"], s["thread_env"], s["torch_kernels"], s["cpu"]) for n, s in stages.items()} == {
+        n: (3, {"OMP_NUM_THREADS": "3"}, torch.backends.cpu.get_cpu_capability(), machine.cpu())
+        for n in ("collect", "label")}
 
 
 @pytest.mark.parametrize("resumed_on", [1, 2])
@@ -230,19 +233,23 @@ def test_a_stage_resumed_on_another_thread_count_says_so_in_one_line(make_config
     assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]["torch_threads"] == resumed_on
 
 
-def test_a_stage_resumed_on_other_kernels_says_so_in_one_line(make_config, tmp_path: Path, caplog) -> None:
+@pytest.mark.parametrize(("key", "earlier", "what", "why"), [
+    ("torch_kernels", "ZVECTOR", "{} kernels", "results may differ from an uninterrupted run's (rounding)"),
+    ("cpu", "Other CPU (fma avx2 avx512f)", "the CPU {}", "its times, and CT with them, mix two machines'")])
+def test_a_stage_resumed_on_other_kernels_or_another_cpu_says_so_in_one_line(make_config, tmp_path: Path, caplog,
+                                                                             key: str, earlier: str, what: str,
+                                                                             why: str) -> None:
     stages = {**stage_set(), "collect": FailsFirst()}
     cfg = make_config([*BARE, "stages=[collect,label]", "collect.trials=2"])
     with pytest.raises(RuntimeError, match="interrupted"):
         run_pipeline(cfg, tmp_path, stages)
     manifest = json.loads((tmp_path / "manifest.json").read_text())
-    manifest["stages"]["collect"]["torch_kernels"] = "ZVECTOR"  # as if begun on another CPU
+    manifest["stages"]["collect"][key] = earlier  # as if begun on another machine
     (tmp_path / "manifest.json").write_text(json.dumps(manifest))
     with caplog.at_level(logging.WARNING, logger="graspal.app.orchestrator"):
         assert run_pipeline(cfg, tmp_path, stages)["label"]["n"] == 2  # it proceeds
-    here = torch.backends.cpu.get_cpu_capability()
+    here = {"torch_kernels": torch.backends.cpu.get_cpu_capability(), "cpu": machine.cpu()}[key]
     assert [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING
             and r.name == "graspal.app.orchestrator"] == [
-        f"stage collect: resumed on {here} kernels, its earlier attempt ran on ZVECTOR: results may differ from an"
-        " uninterrupted run's (rounding)"]
-    assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"]["torch_kernels"] == here
+        f"stage collect: resumed on {what.format(here)}, its earlier attempt ran on {earlier}: {why}"]
+    assert json.loads((tmp_path / "manifest.json").read_text())["stages"]["collect"][key] == here

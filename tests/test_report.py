@@ -303,16 +303,19 @@ def test_a_network_trained_with_several_seeds_shows_the_spread_of_its_runs(tmp_p
     assert float(row["novel_objects_per_trial_accuracy_sd"]) == pytest.approx(0.1 / 2 ** 0.5)
 
 
-def test_the_report_names_the_torch_thread_counts_and_kernels_its_runs_ran_on(tmp_path: Path):
-    # 0 and "": a manifest from before the count, or the kernels, were recorded
-    for i, (threads, kernels) in enumerate(((2, "AVX512"), (1, "AVX2"), (2, ""), (0, "AVX2"))):
+def test_the_report_names_the_torch_thread_counts_kernels_and_cpus_its_runs_ran_on(tmp_path: Path):
+    # 0 and "": a manifest from before the count, the kernels or the CPU were recorded
+    for i, (threads, kernels, cpu) in enumerate(((2, "AVX512", "B (avx2 avx512f)"), (1, "AVX2", "A (avx2)"),
+                                                 (2, "", ""), (0, "AVX2", "A (avx2)"))):
         job = tmp_path / "sweep" / str(i)
         _train_job(job, "conv3", i, 0.9)
         record = RunDir(job).done("train")
-        record.torch_threads, record.torch_kernels = threads, kernels
+        record.torch_threads, record.torch_kernels, record.cpu = threads, kernels, cpu
         RunDir(job).write("train", record)
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert ("problem(s) listed under Runs. Torch threads: 1, 2 (results depend on the count); not recorded for 1 of 4"
-            " run(s). Torch kernels: AVX2, AVX512 (results depend on them); not recorded for 1 of 4 run(s).\n") in md
+            " run(s). Torch kernels: AVX2, AVX512 (results depend on them); not recorded for 1 of 4 run(s). CPU: A (avx2),"
+            " B (avx2 avx512f) (times depend on it); not recorded for 1 of 4 run(s).\n") in md
     alone = write_report([tmp_path / "sweep" / "2"], tmp_path / "alone").read_text()  # none records its kernels
     assert "Torch threads: 2 (results depend on the count).\n" in alone and "Torch kernels" not in alone
+    assert "CPU:" not in alone

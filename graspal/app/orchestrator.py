@@ -24,6 +24,7 @@ from graspal.app.config import FabricConfig, check_libraries, check_sections
 from graspal.app.plugins import PLUGIN_GROUPS, plugin_options
 from graspal.app.rundir import RunDir, StageRecord, check_dir, diff, fingerprint, paths_inside, sections_of
 from graspal.app.stage import Stage, StageContext
+from graspal.core import machine
 from graspal.core.errors import ConfigError, InputError, require
 from graspal.training.config import OWN_DIRECTORY
 
@@ -156,13 +157,20 @@ def threads() -> tuple[int, dict[str, str]]:
     return torch.get_num_threads(), {k: os.environ[k] for k in THREAD_ENV if k in os.environ}
 
 
-def kernels() -> str:
-    """The CPU kernels torch dispatches to ("AVX2", "AVX512", ...): wider ones round otherwise, and an episode's
-    near ties in x* break otherwise from its first queries on; ATEN_CPU_CAPABILITY (with oneDNN's and MKL's own
-    caps) holds them narrower."""
-    import torch
+RESUMED = (  # what a resumed stage may run on otherwise than its earlier attempt, and what that changes
+    ("torch_threads", "{} torch threads", "results may differ from an uninterrupted run's (reduction order)"),
+    ("torch_kernels", "{} kernels", "results may differ from an uninterrupted run's (rounding)"),
+    ("cpu", "the CPU {}", "its times, and CT with them, mix two machines'"),
+)
 
-    return torch.backends.cpu.get_cpu_capability()
+
+def _warn_resumed_elsewhere(name: str, earlier: StageRecord, now: StageRecord) -> None:
+    """One warning line for each of RESUMED that the earlier attempt recorded otherwise (0, "": not recorded)."""
+    for key, what, why in RESUMED:
+        before, after = getattr(earlier, key), getattr(now, key)
+        if before not in (0, "", after):
+            log.warning("stage %s: resumed on %s, its earlier attempt ran on %s: %s", name, what.format(after), before,
+                        why)
 
 
 def route_lightning() -> None:
@@ -243,14 +251,9 @@ def _run_stages(cfg: DictConfig, run: RunDir, plans: list[Plan], fabric: Any, op
         p.record.options, p.record.overrides = dict(options or {}), list(overrides or [])
         p.record.task_name, p.record.tags = str(cfg.task_name), [str(t) for t in cfg.tags]
         p.record.torch_threads, p.record.thread_env = threads()
-        p.record.torch_kernels = kernels()
-        if p.earlier is not None and p.earlier.torch_threads not in (0, p.record.torch_threads):
-            log.warning("stage %s: resumed on %d torch threads, its earlier attempt ran on %d: results may differ"
-                        " from an uninterrupted run's (reduction order)", name, p.record.torch_threads,
-                        p.earlier.torch_threads)
-        if p.earlier is not None and p.earlier.torch_kernels not in ("", p.record.torch_kernels):
-            log.warning("stage %s: resumed on %s kernels, its earlier attempt ran on %s: results may differ from an"
-                        " uninterrupted run's (rounding)", name, p.record.torch_kernels, p.earlier.torch_kernels)
+        p.record.torch_kernels, p.record.cpu = machine.kernels(), machine.cpu()
+        if p.earlier is not None:
+            _warn_resumed_elsewhere(name, p.earlier, p.record)
         run.write(name, p.record)
         start = time.perf_counter()
         ctx = StageContext(cfg, run, run.stage_dir(name), p.inputs, fabric, p.settings, dict(options or {}))

@@ -114,6 +114,7 @@ class StageRecord:
     torch_threads: int = 0  # torch's intra-op threads it ran with (results depend on them); 0: not recorded
     thread_env: dict[str, str] = field(default_factory=dict)  # OMP_NUM_THREADS, MKL_NUM_THREADS where set
     torch_kernels: str = ""  # the CPU kernels torch dispatched to ("AVX2", "AVX512": results depend on them); "": none
+    cpu: str = ""  # the CPU model and its SIMD flags (graspal.core.machine.cpu: times depend on it); "": not recorded
 
 
 def fingerprint(sections: dict[str, Any], inputs: dict[str, str]) -> str:

@@ -38,6 +38,7 @@ class Job:
     tags: tuple[str, ...] = ()
     torch_threads: int = 0  # the stage's torch thread count, as its manifest records it (0: not recorded)
     torch_kernels: str = ""  # the CPU kernels torch dispatched to, as its manifest records them ("": not recorded)
+    cpu: str = ""  # the CPU model and its SIMD flags, as its manifest records them ("": not recorded)
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -140,6 +141,12 @@ def _seed(path: Path, record: StageRecord) -> int:
     return seed
 
 
+def _job(path: Path, record: StageRecord, motivator: str | None, network: str | None, seed: int) -> Job:
+    """A job with what its stage's manifest record says of the run and of the machine it ran on."""
+    return Job(path, motivator, network, seed, record.task_name, tuple(record.tags), record.torch_threads,
+               record.torch_kernels, record.cpu)
+
+
 def _load_train(path: Path) -> TrainRun:
     record = _record(path, "train")
     summary = artifacts.read_train_summary(path / "train")
@@ -147,8 +154,7 @@ def _load_train(path: Path) -> TrainRun:
     epoch, acc = artifacts.read_metrics(path / "train")
     novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
     near = artifacts.read_novel_objects(path / "train", "near") if OBJECT_TABLES["near"].of_run(path).is_file() else None
-    job = Job(path, None, network, _seed(path, record), record.task_name, tuple(record.tags), record.torch_threads,
-              record.torch_kernels)
+    job = _job(path, record, None, network, _seed(path, record))
     return TrainRun(job, epoch, acc, novel, summary.scores, summary.warnings, near)
 
 
@@ -166,8 +172,7 @@ def _load_query(path: Path) -> QueryRun:
     trained = artifacts.read_train_summary(Path(train)) if train else None
     asymptote = None if trained is None else (
         trained.validation_asymptote if summary.test_set == "val" else trained.asymptote)
-    job = Job(path, motivator, None, summary.seed, record.task_name, tuple(record.tags), record.torch_threads,
-              record.torch_kernels)
+    job = _job(path, record, motivator, None, summary.seed)
     return QueryRun(job, curve, asymptote, _arms(path, rows), summary.test_set)
 
 

@@ -396,7 +396,8 @@ def write_report(run_dirs: Sequence[Path], out_dir: Path, query_times: Sequence[
         f"{len(problems)} problem(s) listed under Runs." + (f" Task: {', '.join(tasks)}." if tasks else "")
         + (f" Tags: {', '.join(tags)}." if tags else "")
         + _recorded("Torch threads", [j.torch_threads or None for j in jobs], "results depend on the count")
-        + _recorded("Torch kernels", [j.torch_kernels or None for j in jobs], "results depend on them")))
+        + _recorded("Torch kernels", [j.torch_kernels or None for j in jobs], "results depend on them")
+        + _recorded("CPU", [j.cpu or None for j in jobs], "times depend on it")))
     _runs_section(rep, episodes, sweep.budget, problems)
     if episodes:
         _query_sections(rep, episodes, chosen, test)

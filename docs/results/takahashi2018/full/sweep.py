@@ -42,6 +42,7 @@ from pathlib import Path
 from statistics import mean
 
 from graspal.core.dataset_identity import difference, identity
+from graspal.core.machine import cpu
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
@@ -108,7 +109,6 @@ def commit_of_graspal() -> str:
 
 BUILD = ["graspal", "+backend=pybullet", "+experiment=takahashi2018", "stages=[collect,label,train]",
          "collect.workers=0"]
-SIMD = ("fma", "avx2", "avx512f", "avx512_bf16", "amx_tile")  # the flags that change float kernels' rounding
 # The kernels an episode's torch, oneDNN and MKL run, narrowest first, by torch's names for them
 # (torch.backends.cpu.get_cpu_capability()), each with the environment that holds all three to it. Kernels round
 # differently, and an episode is another from its first queries on where they do (ME seed 0 chose another x* at
@@ -122,14 +122,6 @@ KERNELS = {
                "MKL_ENABLE_INSTRUCTIONS": "AVX512"},
 }
 FIRST = "AVX2"  # the kernels of every episode committed before they were recorded (2026-12-24), and of the dataset
-
-
-def cpu() -> str:
-    """This machine's CPU model and those of its flags that are in SIMD."""
-    info = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").is_file() else ""
-    line = {k.strip(): v.strip() for k, _, v in (x.partition(":") for x in info.splitlines()) if k.strip()}
-    flags = set(line.get("flags", "").split())
-    return f"{line.get('model name', 'unknown CPU')} ({' '.join(f for f in SIMD if f in flags) or 'no AVX'})"
 
 
 def dataset() -> str:
