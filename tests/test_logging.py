@@ -132,7 +132,8 @@ def test_no_srun_warning_where_slurm_is_installed(tmp_path: Path, monkeypatch: p
     import lightning as L
 
     with pytest.warns(UserWarning, match="srun"):
-        L.Trainer(logger=False, accelerator="cpu", devices=1)  # the warning graspal must keep from its users
+        L.Trainer(logger=False, accelerator="cpu", devices=1, plugins=[LightningEnvironment()])  # as graspal's: no
+        # SLURM detection, whose "srun is available" warning a machine with Slurm installed would print  # the warning graspal must keep from its users
     cfg = compose_run(["~logger", "fabric.accelerator=cpu"])
     check_trainer(cfg.trainer)
     with warnings.catch_warnings():
@@ -145,6 +146,7 @@ def test_graspals_trainer_logs_lightnings_setup_but_not_its_advertisement(tmp_pa
     import logging
 
     import lightning as L
+    from lightning.fabric.plugins.environments import LightningEnvironment
 
     seen: list[str] = []
     handler = logging.Handler()
@@ -158,7 +160,8 @@ def test_graspals_trainer_logs_lightnings_setup_but_not_its_advertisement(tmp_pa
         for f in list(rank_zero.filters):  # the same Trainer without graspal's filter tells the tip
             rank_zero.removeFilter(f)
         seen.clear()
-        L.Trainer(logger=False, accelerator="cpu", devices=1)
+        L.Trainer(logger=False, accelerator="cpu", devices=1, plugins=[LightningEnvironment()])  # as graspal's: no
+        # SLURM detection, whose "srun is available" warning a machine with Slurm installed would print
     finally:
         rank_zero.removeHandler(handler)
     assert any("GPU available" in m for m in graspals) and not any("Tip" in m for m in graspals)
