@@ -49,8 +49,8 @@ def test_written_files_read_back(tmp_path: Path) -> None:
     artifacts.write_curve(tmp_path, rows)
     assert artifacts.read_curve(tmp_path) == rows
     table = [ObjectRow("mug", 2, 3, 1, 1, "graspable"), ObjectRow(artifacts.TOTAL, 2, 3, 1, 1)]
-    artifacts.write_novel_objects(tmp_path, table)
-    assert artifacts.read_novel_objects(tmp_path) == tuple(table[:1])
+    artifacts.write_object_table(tmp_path, table)
+    assert artifacts.read_object_table(tmp_path) == tuple(table[:1])
     (tmp_path / "shard-0.mcap").write_bytes(b"")  # a listing names each shard's size and hash
     artifacts.write_sources(tmp_path, [tmp_path / "shard-0.mcap"])
     assert artifacts.read_sources(tmp_path) == [tmp_path / "shard-0.mcap"]

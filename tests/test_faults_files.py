@@ -143,6 +143,17 @@ def test_a_bad_npz_is_refused_naming_it(tmp_path: Path, collected: Path, case: s
             "expected the label stage's samples of the training objects")
 
 
+def test_a_training_set_of_one_trial_is_refused_naming_it_before_training(tmp_path: Path, collected: Path) -> None:
+    """train.val_fraction holds trials out: a label stage that kept one training trial leaves none to train on."""
+    earlier = label_copy(collected, tmp_path)
+    pool = artifacts.read_samples(earlier / "label", "train")
+    artifacts.write_samples(earlier / "label", "train", pool.subset(np.flatnonzero(pool.trial == pool.trial[0])))
+    cfg = compose_run(["stages=[train]", f"from_run={earlier}", *SMALL_TRAIN])
+    refused(lambda: run_pipeline(cfg, tmp_path / "run", STAGES), str(earlier / "label" / "train.npz"),
+            "1 training-object trial(s); expected at least 2: train.val_fraction holds some out")
+    assert not list((tmp_path / "run" / "train").iterdir())  # refused before any epoch
+
+
 BAD_MANIFESTS: dict[str, Callable[[dict], object]] = {
     "random bytes": lambda m: np.random.default_rng(2).bytes(300),
     "a JSON list": lambda m: [m],

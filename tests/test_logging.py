@@ -105,7 +105,8 @@ def test_one_csv_metrics_file_is_appended_by_each_invocation(tmp_path: Path, col
     ("trainer.max_epochs=0", r"trainer.max_epochs=0: expected a positive number of epochs"),
     ("trainer.gradient_clip_algorithm=sideways", r"trainer \(accelerator=.*\): `gradient_clip_algorithm` sideways"),
     ("logger.csv._target_=graspal.nowhere.Logger", r"logger.csv._target_=.graspal.nowhere.Logger.: cannot import it"),
-    ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly", r"callbacks.lr_monitor: logging_interval should be"),
+    ("callbacks=lr_monitor callbacks.lr_monitor.logging_interval=hourly",
+     r"callbacks.lr_monitor \(lightning.pytorch.callbacks.LearningRateMonitor\): logging_interval should be"),
     ("+callbacks.stop._target_=lightning.pytorch.callbacks.EarlyStopping +callbacks.stop.monitor=val_loss",
      r"callbacks.stop: an EarlyStopping; the train stage stops early itself, .*: set train.patience"),
     ("+callbacks.best._target_=lightning.pytorch.callbacks.ModelCheckpoint +callbacks.best.monitor=val_accuracy"
@@ -132,8 +133,7 @@ def test_no_srun_warning_where_slurm_is_installed(tmp_path: Path, monkeypatch: p
     import lightning as L
 
     with pytest.warns(UserWarning, match="srun"):
-        L.Trainer(logger=False, accelerator="cpu", devices=1, plugins=[LightningEnvironment()])  # as graspal's: no
-        # SLURM detection, whose "srun is available" warning a machine with Slurm installed would print  # the warning graspal must keep from its users
+        L.Trainer(logger=False, accelerator="cpu", devices=1)  # the warning graspal must keep from its users
     cfg = compose_run(["~logger", "fabric.accelerator=cpu"])
     check_trainer(cfg.trainer)
     with warnings.catch_warnings():
@@ -161,7 +161,7 @@ def test_graspals_trainer_logs_lightnings_setup_but_not_its_advertisement(tmp_pa
             rank_zero.removeFilter(f)
         seen.clear()
         L.Trainer(logger=False, accelerator="cpu", devices=1, plugins=[LightningEnvironment()])  # as graspal's: no
-        # SLURM detection, whose "srun is available" warning a machine with Slurm installed would print
+        # Slurm detection, whose "srun is available" warning a machine with Slurm installed would print
     finally:
         rank_zero.removeHandler(handler)
     assert any("GPU available" in m for m in graspals) and not any("Tip" in m for m in graspals)

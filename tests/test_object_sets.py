@@ -9,6 +9,7 @@ from graspal.app.stages.collect import trial_split
 from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.backends.pybullet.catalog import CATALOG, TARGETS
 from graspal.backends.pybullet.config import SceneConfig
+from graspal.backends.pybullet.families import FAMILY_TRAIN, LOW_EDGE, NARROW, TEST, VALIDATION
 from graspal.backends.pybullet.objects import DISTRACTORS, NEAR
 from graspal.backends.pybullet.scene import SceneSampler
 from graspal.control.goals import mirrored_goal
@@ -34,6 +35,19 @@ def test_each_novel_family_has_both_outcomes_expected() -> None:
     for split in ("val", "test"):
         causes = [s.cause for s in TARGETS[split]]
         assert causes.count("") >= len(causes) / 2 and len(causes) - causes.count("") >= 3, split
+
+
+CAUSES = {(True, True): "too small", (True, False): "too low", (False, True): "too narrow", (False, False): ""}
+
+
+def test_each_family_objects_expected_cause_follows_from_its_upright_box() -> None:
+    """families.py's rule: lower than LOW_EDGE is too low, narrower across (its narrower horizontal extent) than
+    NARROW too narrow, both too small; the hundred causes typed in it agree with their sizes."""
+    blobs = (*FAMILY_TRAIN, *VALIDATION, *TEST)
+    for spec in blobs:
+        x, y, z = spec.upright_extents()
+        assert spec.cause == CAUSES[(z < LOW_EDGE, min(x, y) < NARROW)], spec.name
+    assert len(blobs) == 100 and len({s.cause for s in blobs}) == 4  # every cause occurs
 
 
 def test_the_default_scenes_draw_each_split_from_its_own_set() -> None:

@@ -23,6 +23,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from graspal.core.trial import Camera, ControllerState, Frame, Goal, SceneObject, Trace, Trial
 from graspal.recording import FORMAT_VERSION, SLOT_NS, ShardError, ShardWriter, read_header, read_trials, scan
+from graspal.recording.format import TRIAL_START
 from graspal.recording.scene3d import quaternion, rotation
 from graspal.recording.writer import WRITER
 
@@ -337,6 +338,45 @@ def test_unknown_format_version_is_refused_with_file_and_versions(tmp_path: Path
         read_header(other)
     with pytest.raises(ShardError, match=r"missing\.mcap: no such shard"):
         read_header(tmp_path / "missing.mcap")
+
+
+def with_trial_start(source: Path, path: Path, data: bytes | None) -> None:
+    """A copy of the shard ``source`` whose TrialStart messages carry ``data`` (None: their own): metadata first,
+    then its messages."""
+    with source.open("rb") as f:
+        reader = make_reader(f)
+        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+    with source.open("rb") as f, path.open("wb") as out:
+        writer = Writer(out)
+        writer.start()
+        for name, values in metadata:
+            writer.add_metadata(name, values)
+        channels: dict[str, int] = {}
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.topic not in channels:
+                schema_id = writer.register_schema(schema.name, schema.encoding, schema.data) if schema else 0
+                channels[channel.topic] = writer.register_channel(channel.topic, channel.message_encoding, schema_id)
+            writer.add_message(channels[channel.topic], message.log_time,
+                               data if data is not None and channel.topic == TRIAL_START else message.data,
+                               message.publish_time,
+                               message.sequence)
+        writer.finish()
+
+
+@pytest.mark.parametrize(("data", "named"), [
+    (b"{}", r"a /graspal/trial/start record b'\{\}': expected a JSON object with an integer trial_id"),
+    (b"not json", r"a /graspal/trial/start record b'not json': expected a JSON object"),
+    (b'{"trial_id": "0"}', r"a /graspal/trial/start record with trial_id='0': expected an integer")])
+def test_a_trial_start_without_its_trial_id_is_refused_naming_the_shard(tmp_path: Path, data: bytes,
+                                                                        named: str) -> None:
+    good, copy, bad = tmp_path / "good.mcap", tmp_path / "copy.mcap", tmp_path / "shard-0.mcap"
+    write_shard(good, [synthetic_trial(0)])
+    with_trial_start(good, copy, None)
+    assert_same_trial(next(read_trials(copy)), synthetic_trial(0))  # a copy as such reads back
+    with_trial_start(good, bad, data)
+    for read in (lambda p: list(read_trials(p)), scan):
+        with pytest.raises(ShardError, match=rf"shard-0\.mcap: {named}"):
+            read(bad)
 
 
 def log_times(path: Path) -> dict[int, tuple[int, int]]:

@@ -63,7 +63,7 @@ def _train_job(job: Path, network: str, seed: int, level: float, blocks: dict | 
     (job / "train").mkdir()
     artifacts.write_metrics(job / "train", [{"epoch": e, "train_loss": 1.0 / (e + 1), "val_loss": 1.1 / (e + 1),
                                              "val_accuracy": level * (1 - 0.5 ** (e + 1))} for e in range(6)])
-    artifacts.write_novel_objects(job / "train", [ObjectRow("Trash can", 5, 5, 4, 5, "graspable"),
+    artifacts.write_object_table(job / "train", [ObjectRow("Trash can", 5, 5, 4, 5, "graspable"),
                                                   ObjectRow("Small ball", 0, 0, 5, 5, "too small"),
                                                   ObjectRow("Total", 5, 5, 9, 10)])
     _summary(job / "train", network, blocks or {k: (level, 0.5) for k in artifacts.TRAIN_SCORES}, warnings or [])

@@ -34,7 +34,7 @@ from graspal.networks.conv import ConvNet
 from graspal.training.checkpoint import CheckpointMismatch, load_weights, network_from_checkpoint
 from graspal.training.config import OptimizerConfig, TrainConfig
 from graspal.training.data import split_by_trial, subsample_frames
-from graspal.training.evaluate import Scores, learned_nothing, object_table, write_novel_objects
+from graspal.training.evaluate import Scores, learned_nothing, object_table, write_object_tables
 from graspal.training.fit import fit
 from graspal.training.inputs import input_check
 from graspal.training.module import balance_weights, mirrored
@@ -122,11 +122,11 @@ def test_training_learns_what_generalises_to_novel_objects(data, trained) -> Non
     assert frame.normalised_error <= 0.6, frame
     trials = predict_trials(net, novel, k=5)
     assert len(trials.trial) == 60
-    scores = write_novel_objects(trials, result.out_dir)
+    scores = write_object_tables(trials, result.out_dir)
     assert scores.accuracy >= 0.75, scores
     table = (result.out_dir / "novel_objects.md").read_text()
     assert "| novel-13 |" in table and "| **Total** |" in table
-    rows = artifacts.read_novel_objects(result.out_dir)
+    rows = artifacts.read_object_table(result.out_dir)
     assert [r.target for r in rows] == ["novel-13", "novel-20"]  # the Total row is the report's own
     assert sum(r.attempts_gamma1 + r.attempts_gamma0 for r in rows) == 60
 
@@ -251,12 +251,12 @@ def test_object_table_and_scores_follow_table_i() -> None:
 def test_novel_objects_markdown_shows_dashes_for_absent_states(tmp_path) -> None:
     trials = TrialPredictions(trial=np.arange(3), target=np.array(["ball", "ball", "can"]),
                               y=np.array([0, 0, 1]), predicted=np.array([0, 0, 1]), score=np.zeros((3, 2)))
-    write_novel_objects(trials, tmp_path)
+    write_object_tables(trials, tmp_path)
     lines = (tmp_path / "novel_objects.md").read_text().splitlines()
     assert lines[0] == "Trials on the sealed test objects (split `test`)."
     assert lines[4] == "| ball |  | – | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
     assert lines[5] == "| can |  | 1/1 | – | 100.00% |"
-    write_novel_objects(trials, tmp_path, split="near")
+    write_object_tables(trials, tmp_path, split="near")
     assert (tmp_path / "near_objects.md").read_text().startswith("Trials on the near twins of training objects")
 
 
@@ -336,7 +336,7 @@ def test_a_network_predicting_one_class_is_said_to_have_learned_nothing(data, tr
         assert frames.predicted_gamma1 == gamma and frames.accuracy == pytest.approx((novel.y == gamma).mean())
         warning = learned_nothing("novel objects, per sample", frames)
         assert warning.startswith(f"novel objects, per sample: the network predicts γ = {gamma} for every sample")
-        trials = write_novel_objects(predict_trials(one_class_net(gamma), novel, k=5), tmp_path)
+        trials = write_object_tables(predict_trials(one_class_net(gamma), novel, k=5), tmp_path)
         assert f"predicts γ = {gamma} for every trial" in learned_nothing("novel objects, per trial", trials)
         assert "**Warning:**" in (tmp_path / "novel_objects.md").read_text()
     net, result = trained  # a network that learned: no warning

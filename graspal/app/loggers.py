@@ -12,7 +12,6 @@ A later invocation on the same run directory (a resume, a rerun) appends to the 
 from __future__ import annotations
 
 import csv
-import logging
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -21,10 +20,7 @@ from lightning.pytorch.loggers import Logger
 from lightning.pytorch.loggers.csv_logs import ExperimentWriter
 
 from graspal.app.rundir import paths_inside
-from graspal.app.targets import checked_class
-from graspal.core.errors import ConfigError
-
-log = logging.getLogger(__name__)
+from graspal.app.targets import built_group
 
 LOGS = "logs"  # the run's folder of loggers' files
 EXTRAS = ("tensorboard", "wandb", "mlflow")  # loggers whose package is an optional extra of graspal's
@@ -58,27 +54,15 @@ def build_loggers(nodes: Mapping[str, Any] | None, root: Path) -> list[Logger]:
     before it is built, and its directories (``save_dir``; relative ones under ``<root>/logs``) must lie in
     the run directory ``root``.
     """
-    from hydra.utils import instantiate
+    def paths(key: str, node: Mapping[str, Any]) -> dict[str, str]:
+        return paths_inside({"save_dir": ".", **node}, key, root / LOGS, root)
 
-    loggers: list[Logger] = []
-    for name, node in (nodes or {}).items():
-        if node is None:  # a logger switched off: logger.csv=null
-            continue
-        if not isinstance(node, Mapping) or "_target_" not in node:
-            raise ConfigError(f"logger.{name}: {node!r}; expected a logger config with a _target_")
-        target = node["_target_"]
-        checked_class(target, f"logger.{name}", Logger, "lightning.pytorch.loggers.Logger")
-        paths = paths_inside({"save_dir": ".", **node}, f"logger.{name}", root / LOGS, root)
-        log.info("logger.%s: instantiating <%s>", name, target)
-        try:
-            logger = instantiate(node, **paths)
-        except Exception as err:  # Hydra wraps the logger's own error (a missing package, a bad argument)
-            cause = err.__cause__ or err
-            hint = f"; install it with pip install 'graspal[{name}]'" if (
-                isinstance(cause, ImportError) and name in EXTRAS) else ""
-            raise ConfigError(f"logger.{name} ({target}): {str(cause).strip().splitlines()[-1]}{hint}") from None
-        loggers.append(logger)
-    return loggers
+    def hint(name: str, cause: BaseException) -> str:
+        installable = isinstance(cause, ImportError) and name in EXTRAS
+        return f"; install it with pip install 'graspal[{name}]'" if installable else ""
+
+    return [logger for _, logger in built_group("logger", nodes, Logger, "lightning.pytorch.loggers.Logger", paths,
+                                                hint=hint)]
 
 
 def log_config(loggers: list[Logger], config: Mapping[str, Any]) -> None:

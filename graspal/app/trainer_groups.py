@@ -16,7 +16,7 @@ from lightning.fabric.utilities.exceptions import MisconfigurationException
 from omegaconf import DictConfig, OmegaConf
 
 from graspal.app.rundir import paths_inside
-from graspal.app.targets import checked_class
+from graspal.app.targets import built_group, checked_class
 from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.core.errors import ConfigError
 from graspal.training.fit import twin_of_selection
@@ -97,20 +97,12 @@ def build_callbacks(nodes: Mapping[str, Any] | None, out: Path | None = None) ->
     each class checked before it is built; with ``out`` (the train stage's directory), their relative paths
     lie under it (the orchestrator has checked that every path lies in the run), and each build is logged
     (without: the plan's check)."""
+    def paths(key: str, node: Mapping[str, Any]) -> dict[str, str]:
+        return paths_inside(node, key, out, out.parent) if out is not None else {}
+
     callbacks = []
-    for name, node in (nodes or {}).items():
-        if node is None:
-            continue
-        if not isinstance(node, Mapping) or "_target_" not in node:
-            raise ConfigError(f"callbacks.{name}: {node!r}; expected a callback config with a _target_")
-        checked_class(node["_target_"], f"callbacks.{name}", L.Callback, "lightning.pytorch.Callback")
-        paths = paths_inside(node, f"callbacks.{name}", out, out.parent) if out is not None else {}
-        if out is not None:
-            log.info("callbacks.%s: instantiating <%s>", name, node["_target_"])
-        try:
-            callback = instantiate(node, **paths)
-        except Exception as err:  # Hydra wraps the callback's own error
-            raise ConfigError(f"callbacks.{name}: {str(err.__cause__ or err).strip().splitlines()[-1]}") from None
+    for name, callback in built_group("callbacks", nodes, L.Callback, "lightning.pytorch.Callback", paths,
+                                      announce=out is not None):
         if (twin := twin_of_selection(callback, out)) is not None:
             raise ConfigError(f"callbacks.{name}: {twin}")
         callbacks.append(callback)

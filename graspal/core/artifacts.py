@@ -446,12 +446,13 @@ NOVEL_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0"
                  "expected")
 
 
-def write_novel_objects(train_dir: Path, rows: Sequence[ObjectRow], split: str = "test") -> None:
+def write_object_table(train_dir: Path, rows: Sequence[ObjectRow], split: str = "test") -> None:
+    """001 Table I's rows per target object of ``split`` (default: the sealed test objects) as its CSV."""
     write_csv(OBJECT_TABLES[split].at(train_dir), NOVEL_COLUMNS,
               [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
 
 
-def read_novel_objects(train_dir: Path, split: str = "test") -> tuple[ObjectRow, ...]:
+def read_object_table(train_dir: Path, split: str = "test") -> tuple[ObjectRow, ...]:
     """001 Table I's rows per target object of ``split`` (default: the sealed test objects), without Total."""
     table = OBJECT_TABLES[split]
     path, out = table.at(train_dir), []

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Protocol
+from typing import Protocol, TypeGuard, runtime_checkable
 
 import torch
 
@@ -47,6 +47,7 @@ class GraspNetwork(Protocol):
         """Architecture name and input size, stored with checkpoints to refuse mismatched loads."""
 
 
+@runtime_checkable
 class HeadSplit(Protocol):
     """Optional: ``head(f, g, s, generator) = readout(join(lift(f), g, s), generator)`` up to rounding.
 
@@ -64,9 +65,9 @@ class HeadSplit(Protocol):
         """The first dropout layer's input (B, J) → logits (B, 2), dropout drawn as ``head`` draws it."""
 
 
-def offers_head_split(network: GraspNetwork) -> bool:
+def offers_head_split(network: GraspNetwork) -> TypeGuard[HeadSplit]:
     """Whether ``network`` has the methods of :class:`HeadSplit`."""
-    return all(callable(getattr(network, name, None)) for name in ("lift", "join", "readout"))
+    return isinstance(network, HeadSplit)
 
 
 @contextmanager

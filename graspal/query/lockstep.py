@@ -119,7 +119,7 @@ def run_lockstep(
                 for n, m, seed, d in zip(networks, motivators, seeds, directories)]
     saved = load_batch(Path(state), [e.settings for e in episodes])
     updates = None if saved is None else [e.restore(s, n) for e, s, n in zip(episodes, saved, networks)]
-    learner = Lockstep(networks, config)
+    learner: Learner = Lockstep(networks, config)
     generators = [e.update_generator for e in episodes]
 
     def save() -> None:

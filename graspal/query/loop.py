@@ -275,22 +275,25 @@ def run_episode(
         update = TorchUpdate(network, config.optimizer, config.lr, config.minibatch)
     if score is None:
         score = functools.partial(accuracy, batch_size=config.batch_size)
-    learner = Alone(network, update, score)
+    learner: Learner = Alone(network, update, score)
 
     def save() -> None:
         save_state(episode.directory, episode.state(network, learner.state_dict(0)))
         episode.finished()
 
+    def step(labelled: np.ndarray, steps: int) -> None:
+        """``steps`` updates on L, timed; the test accuracy after them; the state saved."""
+        start = device_clock(episode.device)
+        learner.update([episode.pool], [labelled], steps, [episode.update_generator])
+        update_s = device_clock(episode.device) - start
+        episode.record(learner.score([episode.test_pool])[0], update_s)
+        save()
+
     state = load_state(episode.directory, episode.settings)
     if on_start is not None:
         on_start(0 if state is None else len(state["curve"]) - 1)
     if state is None:
-        labelled = episode.begin()
-        start = device_clock(episode.device)
-        learner.update([episode.pool], [labelled], config.initial_steps, [episode.update_generator])
-        update_s = device_clock(episode.device) - start
-        episode.record(learner.score([episode.test_pool])[0], update_s)
-        save()
+        step(episode.begin(), config.initial_steps)
     else:
         learner.load_state_dicts([episode.restore(state, network)])
         write_curve(episode.directory, episode.curve)
@@ -299,9 +302,5 @@ def run_episode(
             episode.record(float("nan"), 0.0)
             save()
             continue
-        start = device_clock(episode.device)
-        learner.update([episode.pool], [np.asarray(episode.labelled)], config.steps, [episode.update_generator])
-        update_s = device_clock(episode.device) - start
-        episode.record(learner.score([episode.test_pool])[0], update_s)
-        save()
+        step(np.asarray(episode.labelled), config.steps)
     return episode.curve

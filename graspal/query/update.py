@@ -1,4 +1,4 @@
-"""How the network learns from L after each query, and how it is scored on the novel-object test set.
+"""How the network learns from L after each query (its test accuracy: graspal.training.predict.accuracy).
 
 000 §IV-D says only "after each query, we update the neural network". The query loop calls an
 :class:`Update` with the rows of L and a step count (``initial_steps`` before query 0, ``steps``

@@ -347,13 +347,21 @@ def upgrade(records: list[Record], version: int) -> list[Record]:
     return records if version == FORMAT_VERSION else encode_trial(decode_trial(records, version))
 
 
-def trial_id_of(record: Record) -> int:
-    """The trial id a JSON record carries (``TrialStart``/``TrialEnd`` are read this way while scanning)."""
-    return int(json.loads(record.data)["trial_id"])
-
-
 class FormatError(ValueError):
     """A trial's messages are inconsistent with the format (the reader adds the file's name)."""
+
+
+def trial_id_of(record: Record) -> int:
+    """The trial id a JSON record carries (``TrialStart``/``TrialEnd`` are read this way while scanning); a
+    record without one is a :class:`FormatError` naming its topic."""
+    try:
+        value = json.loads(record.data)["trial_id"]
+    except (ValueError, KeyError, TypeError):
+        raise FormatError(f"a {record.topic} record {bytes(record.data[:60])!r}: expected a JSON object with an "
+                          "integer trial_id") from None
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise FormatError(f"a {record.topic} record with trial_id={value!r}: expected an integer")
+    return value
 
 
 def _depth(data: bytes, camera: Camera, index: int) -> np.ndarray:

@@ -27,6 +27,7 @@ from graspal.recording.format import (
     READABLE_VERSIONS,
     TRIAL_END,
     TRIAL_START,
+    FormatError,
     Record,
     decode_trial,
     trial_id_of,
@@ -166,38 +167,41 @@ class ShardReader:
         topics: dict[int, str] = {}
         current: list[Record] | None = None
         finished: set[int] = set()
-        for record in self._records:
-            if isinstance(record, Channel):
-                topics[record.id] = record.topic
-            elif isinstance(record, Footer):
-                self.complete = True
-            elif isinstance(record, Message):
-                topic = topics.get(record.channel_id)
-                if topic is None:
-                    raise ShardError(f"{self.path}: a message on channel {record.channel_id}, never declared")
-                message = Record(topic, record.log_time, record.data, record.sequence)
-                if topic == TRIAL_START:
-                    if current is not None:
-                        raise ShardError(
-                            f"{self.path}: trial {trial_id_of(message)} starts before trial "
-                            f"{trial_id_of(current[0])} ended"
-                        )
-                    current = [message]
-                elif current is None:
-                    raise ShardError(f"{self.path}: a {topic} message outside any trial")
-                else:
-                    current.append(message)
-                    if topic == TRIAL_END:
-                        tid = trial_id_of(current[0])
-                        if trial_id_of(message) != tid or tid in finished:
+        try:
+            for record in self._records:
+                if isinstance(record, Channel):
+                    topics[record.id] = record.topic
+                elif isinstance(record, Footer):
+                    self.complete = True
+                elif isinstance(record, Message):
+                    topic = topics.get(record.channel_id)
+                    if topic is None:
+                        raise ShardError(f"{self.path}: a message on channel {record.channel_id}, never declared")
+                    message = Record(topic, record.log_time, record.data, record.sequence)
+                    if topic == TRIAL_START:
+                        if current is not None:
                             raise ShardError(
-                                f"{self.path}: trial {tid} ends as trial {trial_id_of(message)} "
-                                "or was already recorded in this shard"
+                                f"{self.path}: trial {trial_id_of(message)} starts before trial "
+                                f"{trial_id_of(current[0])} ended"
                             )
-                        finished.add(tid)
-                        self.kept += 1
-                        yield current
-                        current = None
+                        current = [message]
+                    elif current is None:
+                        raise ShardError(f"{self.path}: a {topic} message outside any trial")
+                    else:
+                        current.append(message)
+                        if topic == TRIAL_END:
+                            tid = trial_id_of(current[0])
+                            if trial_id_of(message) != tid or tid in finished:
+                                raise ShardError(
+                                    f"{self.path}: trial {tid} ends as trial {trial_id_of(message)} "
+                                    "or was already recorded in this shard"
+                                )
+                            finished.add(tid)
+                            self.kept += 1
+                            yield current
+                            current = None
+        except FormatError as err:  # a trial start or end without its trial id
+            raise ShardError(f"{self.path}: {err}") from None
         self.unfinished = int(current is not None)
 
     def cut_note(self) -> str:

@@ -9,7 +9,7 @@ from typing import Mapping
 
 import numpy as np
 
-from graspal.core.artifacts import OBJECT_TABLES, ObjectRow, write_novel_objects as write_table, write_text
+from graspal.core.artifacts import OBJECT_TABLES, ObjectRow, write_object_table, write_text
 from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.significance import wilson
 from graspal.training.predict import TrialPredictions
@@ -117,11 +117,11 @@ def novel_objects_markdown(rows: list[ObjectRow], scores: Scores, split: str = "
     return "\n".join(lines) + "\n"
 
 
-def write_novel_objects(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None,
+def write_object_tables(trials: TrialPredictions, out_dir: Path, expected: Mapping[str, str] | None = None,
                         split: str = "test") -> Scores:
     """Write the table of ``split``'s objects (``novel_objects.md`` for the sealed test objects, else
     ``<split>_objects.md``) and its CSV into ``out_dir``; return the trial-level scores."""
     rows, scores = object_table(trials, expected), Scores.of(trials.y, trials.predicted)
     write_text(OBJECT_TABLES[split].at(out_dir).with_suffix(".md"), novel_objects_markdown(rows, scores, split))
-    write_table(out_dir, rows, split)
+    write_object_table(out_dir, rows, split)
     return scores

@@ -10,22 +10,20 @@ from torch import nn
 
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
+from graspal.networks.base import kept_mode
 
 
 @torch.no_grad()
 def probabilities(network: nn.Module, data: Samples | Pool, batch_size: int = 256) -> torch.Tensor:
-    """(N, 2) softmax P(γ = 0), P(γ = 1) per sample, in eval mode (the network's mode is restored), on CPU."""
+    """(N, 2) softmax P(γ = 0), P(γ = 1) per sample, in eval mode (each submodule's mode restored after), on CPU."""
     pool = data if isinstance(data, Pool) else Pool.of(data)
     device = next(network.parameters()).device
-    was_training = network.training
-    network.eval()
-    try:
+    with kept_mode(network):
+        network.eval()
         out = [
             torch.softmax(network(*(t.to(device) for t in pool[rows][:3])), dim=1).cpu()
             for rows in torch.arange(len(pool)).split(batch_size)
         ]
-    finally:
-        network.train(was_training)
     return torch.cat(out) if out else torch.empty(0, 2)
 
 

@@ -60,7 +60,7 @@ def main(argv: list[str]) -> int:
     if args.k < 1:
         raise InputError(f"-k={args.k}: expected a positive number of frames")
     from graspal.training.checkpoint import network_from_checkpoint  # torch: loaded once the arguments hold
-    from graspal.training.evaluate import Scores, write_novel_objects
+    from graspal.training.evaluate import Scores, write_object_tables
     from graspal.training.inputs import probe_check
     from graspal.training.predict import predict_trials, probabilities
 
@@ -71,7 +71,7 @@ def main(argv: list[str]) -> int:
     out = args.out or (args.trained if args.trained.is_dir() else args.trained.parent) / "evaluate"
     out.mkdir(parents=True, exist_ok=True)
     per_sample = Scores.of(test.y, probabilities(network, test).argmax(1).numpy())
-    per_trial = write_novel_objects(predict_trials(network, test, args.k), out, artifacts.read_objects(label), args.split)
+    per_trial = write_object_tables(predict_trials(network, test, args.k), out, artifacts.read_objects(label), args.split)
     low, high = per_trial.accuracy_95
     floor = min(per_trial.base_rate, 1 - per_trial.base_rate)
     summary = {"checkpoint": str(checkpoint), "novel": str(label), "split": args.split, "predictions_per_trial": args.k,

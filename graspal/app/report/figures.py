@@ -1,4 +1,5 @@
-"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves), 001 Fig. 9 (validation accuracy), ALBL's arms.
+"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves), 001 Fig. 9 (validation accuracy, drawn as
+the train stage draws it: graspal.training.plot), ALBL's arms.
 
 Figures are drawn on a bare Agg ``Figure`` (no pyplot, so no global backend or figure state) under
 matplotlib's default style, and saved without the ``Software`` tag: the same data give the same bytes.
@@ -6,7 +7,6 @@ matplotlib's default style, and saved without the ``Software`` tag: the same dat
 
 from __future__ import annotations
 
-import io
 from typing import Mapping
 
 import numpy as np
@@ -15,15 +15,9 @@ from matplotlib.figure import Figure
 
 from graspal.evaluation.curves import mean_filter
 from graspal.evaluation.sweep import SettingResult
+from graspal.training.plot import png, validation_accuracy  # noqa: F401  (001 Fig. 9, as the train stage draws it)
 
 FILTER_STEPS = 5  # 000 Figs. 6–8: a mean filter over five steps
-
-
-def png(fig: Figure) -> bytes:
-    """``fig`` as PNG bytes, the same for the same figure (no ``Software`` tag)."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
-    return buf.getvalue()
 
 
 def learning_curves(
@@ -44,22 +38,6 @@ def learning_curves(
         ax.set_xlabel(setting.axis)
         ax.set_ylabel(f"test accuracy ({measured_on})")
         ax.set_title(f"{setting.name}: mean over episodes, mean filter over {FILTER_STEPS} steps")
-        ax.grid(True, linewidth=0.4, alpha=0.5)
-        ax.legend(loc="best", fontsize="small")
-        fig.tight_layout()
-        return png(fig)
-
-
-def validation_accuracy(series: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> bytes:
-    """Held-out training-object accuracy (validation) per epoch, one line per network (001 Fig. 9)."""
-    with style.context("default"):
-        fig = Figure(figsize=(7.0, 4.2))
-        ax = fig.subplots()
-        for name, (epoch, acc) in series.items():
-            ax.plot(epoch, acc, label=name, linewidth=1.4)
-        ax.set_xlabel("epoch")
-        ax.set_ylabel("held-out training-object accuracy (per sample)")
-        ax.set_title("validation on held-out training-object trials (mean over runs of each network)")
         ax.grid(True, linewidth=0.4, alpha=0.5)
         ax.legend(loc="best", fontsize="small")
         fig.tight_layout()

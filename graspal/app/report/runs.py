@@ -152,8 +152,8 @@ def _load_train(path: Path) -> TrainRun:
     summary = artifacts.read_train_summary(path / "train")
     network = " ".join([summary.network, *_option_overrides(record, "train")])
     epoch, acc = artifacts.read_metrics(path / "train")
-    novel = artifacts.read_novel_objects(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
-    near = artifacts.read_novel_objects(path / "train", "near") if OBJECT_TABLES["near"].of_run(path).is_file() else None
+    novel = artifacts.read_object_table(path / "train") if NOVEL_OBJECTS.of_run(path).is_file() else None
+    near = artifacts.read_object_table(path / "train", "near") if OBJECT_TABLES["near"].of_run(path).is_file() else None
     job = _job(path, record, None, network, _seed(path, record))
     return TrainRun(job, epoch, acc, novel, summary.scores, summary.warnings, near)
 

@@ -28,7 +28,7 @@ import numpy as np
 from graspal.app.stage import Stage, StageContext
 from graspal.app.trainer_numbers import check_trainer_numbers
 from graspal.core import artifacts
-from graspal.core.errors import require
+from graspal.core.errors import InputError, require
 from graspal.core.samples import Samples
 from graspal.core.trial import NOVEL_SPLITS
 from graspal.training.config import TrainConfig
@@ -63,7 +63,7 @@ class Train(Stage):
         from graspal.app.trainer_groups import build_callbacks, trainer_factory
         from graspal.training.checkpoint import load_weights
         from graspal.training.data import first_trials, split_by_trial, subsample_frames
-        from graspal.training.evaluate import Scores, learned_nothing, write_novel_objects
+        from graspal.training.evaluate import Scores, learned_nothing, write_object_tables
         from graspal.training.fit import fit
         from graspal.training.inputs import input_check, probe_check
         from graspal.training.predict import predict_trials, probabilities
@@ -80,6 +80,10 @@ class Train(Stage):
             require(fewest >= k, "train.predictions_per_trial", k,
                     f"at most the {fewest} pre-grasp frames each trial of {artifacts.SAMPLES[split].at(label)} "
                     f"holds (the backend's pregrasp_frames)")
+        trials = int(np.unique(labelled.trial).size)  # train.trials, where set, is at least 2 (TrainConfig)
+        if trials < 2:  # train.val_fraction holds some out, and at least one must stay to train on
+            raise InputError(f"{artifacts.SAMPLES['train'].at(label)}: {trials} training-object trial(s); expected at"
+                             " least 2: train.val_fraction holds some out and the rest train")
         train, heldout = split_by_trial(labelled, settings.val_fraction, seed)
         network = ctx.plugin("network", seed=seed)
         probe_check(network, label)
@@ -94,7 +98,7 @@ class Train(Stage):
 
         def per_trial(split: str) -> Scores:
             trials = predict_trials(network, novel[split], k, settings.eval_batch_size)
-            return write_novel_objects(trials, ctx.out, expected, split)
+            return write_object_tables(trials, ctx.out, expected, split)
 
         scored = {
             "heldout_training_objects": scores(subsample_frames(heldout, settings.subsample)),

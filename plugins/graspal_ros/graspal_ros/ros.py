@@ -50,7 +50,6 @@ from std_msgs.msg import String
 from graspal_ros.config import CAMERA_INFO, IMAGE, JOINT_STATE, STRING, WRENCH
 
 MESSAGES = {JOINT_STATE: JointState, IMAGE: Image, CAMERA_INFO: CameraInfo, WRENCH: WrenchStamped, STRING: String}
-log = logging.getLogger(__name__)
 
 
 def master_uri(configured: str = "") -> str:
