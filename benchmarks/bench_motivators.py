@@ -34,7 +34,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_query import cpu  # noqa: E402  (the CPU line of the query benchmark)
+from bench_query import cpu, query_sizes  # noqa: E402  (the query benchmark's CPU line and sizes)
 
 from graspal.app.report.ct import write_ct  # noqa: E402
 from graspal.core import machine  # noqa: E402
@@ -128,13 +128,9 @@ def arguments() -> argparse.Namespace:
     parser.add_argument("--dropout", type=float, default=0.5, help="p of ConvNet's dropout layer")
     parser.add_argument("--motivators", nargs="+", default=list(NAMES), choices=list(NAMES), metavar="OPTION",
                         help=f"motivator options to measure, as the report names them ({', '.join(NAMES)})")
-    parser.add_argument("--subset", type=int, default=200, help="|U_s|")
-    parser.add_argument("--evaluation", type=int, default=64, help="|U_e|")
-    parser.add_argument("--batch", type=int, default=128, help="B, forward batch size")
+    query_sizes(parser)
     parser.add_argument("--passes", type=int, default=30, help="N, MEDO's dropout passes")
     parser.add_argument("--samples", type=int, default=30, help="N_ε, MEIN's noise draws")
-    parser.add_argument("--height", type=int, default=120, help="depth image height, px")
-    parser.add_argument("--width", type=int, default=160, help="depth image width, px")
     parser.add_argument("--csv", type=Path, metavar="FILE",
                         help="also write each row's median seconds, reference and fast, for graspal report --ct FILE")
     args = parser.parse_args()

@@ -235,6 +235,15 @@ def lockstep(args: argparse.Namespace, gflops: float, threads: int) -> None:
           + ", ".join(equal))
 
 
+def query_sizes(parser: argparse.ArgumentParser) -> None:
+    """The sizes a motivator's selection runs at (000's by default): |U_s|, |U_e|, B and the depth image's."""
+    parser.add_argument("--subset", type=int, default=200, help="|U_s|")
+    parser.add_argument("--evaluation", type=int, default=64, help="|U_e|")
+    parser.add_argument("--batch", type=int, default=128, help="B, forward batch size")
+    parser.add_argument("--height", type=int, default=120, help="depth image height, px")
+    parser.add_argument("--width", type=int, default=160, help="depth image width, px")
+
+
 def arguments(description: str) -> argparse.ArgumentParser:
     """The sizes of one query (000's by default) and how to time it: this benchmark's options, and
     bench_clock.py's."""
@@ -245,11 +254,7 @@ def arguments(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--steps", type=int, default=10, help="update steps after each query")
     parser.add_argument("--minibatch", type=int, default=128, help="samples of L per update step")
     parser.add_argument("--test", type=int, default=1270, help="novel-object test samples")
-    parser.add_argument("--subset", type=int, default=200, help="|U_s|")
-    parser.add_argument("--evaluation", type=int, default=64, help="|U_e|")
-    parser.add_argument("--batch", type=int, default=128, help="B, forward batch size")
-    parser.add_argument("--height", type=int, default=120, help="depth image height, px")
-    parser.add_argument("--width", type=int, default=160, help="depth image width, px")
+    query_sizes(parser)
     parser.add_argument("--episodes", type=int, nargs="+", default=[1, 5, 10], help="E of the lockstep rows")
     parser.add_argument("--seconds", type=float, default=2.0, help="time for the matmul rate (10 windows)")
     return parser
