@@ -74,6 +74,20 @@ def test_the_committed_comparison_is_the_one_the_committed_reports_give() -> Non
     assert drawn[:8] == b"\x89PNG\r\n\x1a\n" and f"]({c.FIGURE})" in text and (c.REPORT / c.FIGURE).is_file()
 
 
+def test_a_failed_report_rebuild_is_said_and_the_episodes_go_on(monkeypatch, capsys) -> None:
+    s = sweep()
+
+    def fails() -> None:
+        raise s.subprocess.CalledProcessError(1, [s.sys.executable, str(FULL / "compare.py")])
+
+    monkeypatch.setattr(s, "report", fails)
+    assert s.reported() is False
+    assert capsys.readouterr().out == ("sweep: the report's rebuild failed (compare.py exited 1); the episodes go on: "
+                                       "fix it, then run sweep.py --report-only\n")
+    monkeypatch.setattr(s, "report", lambda: None)
+    assert s.reported() is True
+
+
 def test_the_readmes_count_the_episodes_the_report_counts() -> None:
     """The READMEs' account of the sweep is written by hand at each stop: it must speak of the episodes that are in."""
     count = (FULL / "report" / "unpaired" / "report.md").read_text().split(" of 60 episodes")[0]

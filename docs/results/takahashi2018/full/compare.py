@@ -145,8 +145,8 @@ def table1_section() -> list[str]:
         for s in sorted(settings, key=SETTINGS.index):
             lines.append(f"| {LABEL[a]} | {LABEL[b]} | {s} | " + " | ".join(verdict(tests[t], a, b, s) for t in REPORTS)
                          + " |")
-    extra = [(a, b, s, t) for t in REPORTS for (a, b, s), r in tests[t].items()
-             if r["row_better"] == "1" and s not in PAPER_BETTER.get((a, b), set())]
+    extra = [(a, b, s, t) for t in REPORTS for (a, b, s), r in tests[t].items()  # of 000's six (ALBL is not in it)
+             if a in LABEL and b in LABEL and r["row_better"] == "1" and s not in PAPER_BETTER.get((a, b), set())]
     lines += ["", "graspal's significant results that 000 does not have: " + (
         "; ".join(f"{LABEL[a]} over {LABEL[b]} at {s} ({REPORTS[t]}, p {float(tests[t][a, b, s]['p_two_sided']):.3g})"
                   for a, b, s, t in extra) if extra else "none") + ".", ""]

@@ -319,6 +319,19 @@ def report() -> None:
         subprocess.run([sys.executable, str(HERE / "compare.py")], cwd=ROOT, check=True)
 
 
+def reported() -> bool:
+    """Rebuild the report after an episode is copied in; a failure says so in one line and lets the episodes go on
+    (a bug of the report's must not leave a core idle for hours: the episodes are in, and ``--report-only``
+    rebuilds it once the bug is fixed)."""
+    try:
+        report()
+    except subprocess.CalledProcessError as err:
+        print(f"sweep: the report's rebuild failed ({Path(str(err.cmd[1])).name} exited {err.returncode}); the episodes"
+              " go on: fix it, then run sweep.py --report-only", flush=True)
+        return False
+    return True
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cores", default="1", help="cores to run on, one episode each at a time (e.g. 1 or 0,1)")
@@ -361,7 +374,7 @@ def main() -> None:
                 hours = (time.monotonic() - start) / 3600
                 print(f"sweep: {name} seed {seed} done; {finished[0]} of {len(todo)} in {hours:.2f} h "
                       f"({finished[0] / hours:.2f} episodes an hour)", flush=True)
-                report()
+                reported()
 
     threads = [threading.Thread(target=worker, args=(int(c),)) for c in args.cores.split(",")]
     for thread in threads:
