@@ -42,7 +42,7 @@ from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
 from graspal.query.config import QueryConfig  # noqa: E402
 from graspal.query.lockstep import Lockstep  # noqa: E402
-from graspal.query.loop import choose  # noqa: E402
+from graspal.query.loop import x_star  # noqa: E402
 from graspal.query.update import TorchUpdate  # noqa: E402
 from graspal.training.predict import accuracy, probabilities  # noqa: E402
 from graspal.training.step import train_step  # noqa: E402
@@ -113,7 +113,7 @@ class Query:
         return accuracy(self.net, self.test, batch_size=batch)
 
     def select(self) -> int:
-        return choose(self.me.scores(self.net, self.context), self.args.subset, "ME")
+        return x_star(self.me.scores(self.net, self.context), self.args.subset, "ME")
 
 
 def bf16_support() -> str | None:

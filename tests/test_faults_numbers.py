@@ -19,7 +19,7 @@ from fault_helpers import label_copy, one_line, refused, replace_array
 
 from graspal.app import schema
 
-from graspal.app.api import motivator_named
+from graspal.app.api.named import motivator_named
 from graspal.app.cli import STAGES
 from graspal.app.commands.report import main as report_main
 from graspal.app.orchestrator import run_pipeline
@@ -29,7 +29,7 @@ from graspal.core.pool import Pool
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.query.loop import choose
+from graspal.query.loop import x_star
 from graspal.query.update import TorchUpdate
 
 HUGE = str(10**22)
@@ -285,7 +285,7 @@ def test_ee_s_look_ahead_that_diverges_stops_naming_query_lr() -> None:
                            torch.Generator().manual_seed(0), pool.candidates(rows[:2]), pool.y[:2])
     scores = motivator_named("ee").scores(network, context)
     assert not bool(scores.isfinite().all())  # the look-ahead's steps at lr = 1e30 overflow
-    refused(lambda: choose(scores, 6, "ee", 1e30), "query.lr=1e+30", "motivator ee's scores", "of 6 not finite")
+    refused(lambda: x_star(scores, 6, "ee", 1e30), "query.lr=1e+30", "motivator ee's scores", "of 6 not finite")
 
 
 def test_graspal_report_refuses_a_nan_query_time_in_one_line(tmp_path: Path, collected: Path) -> None:

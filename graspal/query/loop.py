@@ -55,7 +55,7 @@ def episode_streams(seed: int) -> tuple[np.random.Generator, torch.Generator, to
     )
 
 
-def choose(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> int:
+def x_star(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> int:
     """x* = argmax (the first of equal maxima), refusing scores of the wrong shape or not finite; with the
     query's ``lr``, scores not finite are divergence (EE's and Hybrid's look-ahead steps at that rate)."""
     if tuple(scores.shape) != (n,):
@@ -66,7 +66,6 @@ def choose(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> 
             raise Diverged("query", f"in motivator {name}'s scores ({bad} not finite)", "query.lr", lr)
         raise RuntimeError(f"motivator {name}: {bad} scores are not finite")
     return int(torch.argmax(scores))
-
 
 
 def episode_settings(network: GraspNetwork, motivator: Motivator, name: str, config: QueryConfig, seed: int,
@@ -207,7 +206,7 @@ class Episode:
         known = pool.candidates(np.asarray(self.labelled)), pool.y[self.labelled]  # L and its γ
         drawn = device_clock(self.device)
         context = QueryContext(candidates, pool.candidates(u_e), self.rule, config.batch_size, self.generator, *known)
-        choice = choose(self.motivator.scores(network, context), len(candidates), self.name, config.lr)
+        choice = x_star(self.motivator.scores(network, context), len(candidates), self.name, config.lr)
         chosen = device_clock(self.device)
         notes = self.motivator.notes() if hasattr(self.motivator, "notes") else {}
         index = self.source.answer(pool, candidates, choice, len(self.curve))  # x*'s pool row, its label revealed
