@@ -88,6 +88,22 @@ def test_a_failed_report_rebuild_is_said_and_the_episodes_go_on(monkeypatch, cap
     assert s.reported() is True
 
 
+def test_each_report_opens_with_the_episodes_it_holds() -> None:
+    """The reference-CT report holds only the six motivators' episodes: its first line must not count ALBL's in."""
+    s = sweep()
+    done = [("me", 0), ("albl_t1", 0), ("albl_t1", 1)]
+    both = s.opening(done, with_albl=True)
+    assert both.startswith("1 of 60 episodes (and 2 of 20 ALBL episodes) of Takahashi et al. 2018's whole sweep are in.")
+    assert "albl_t1" in both.split("\n")[2]  # the CPUs table has ALBL's column
+    six = s.opening(done, with_albl=False)
+    assert six.startswith("1 of 60 episodes of Takahashi et al. 2018's whole sweep are in; this report leaves ALBL's 2"
+                          " out")
+    assert "albl" not in six.split("\n")[2] and " me " in six.split("\n")[2]
+    for name, albl in (("unpaired", True), ("paired", True), ("reference_ct", False)):
+        first = (FULL / "report" / name / "report.md").read_text().splitlines()[0]
+        assert ("ALBL episodes)" in first) is albl and ("leaves ALBL's" in first) is not albl, (name, first)
+
+
 def test_the_readmes_count_the_episodes_the_report_counts() -> None:
     """The READMEs' account of the sweep is written by hand at each stop: it must speak of the episodes that are in."""
     count = (FULL / "report" / "unpaired" / "report.md").read_text().split(" of 60 episodes")[0]

@@ -294,6 +294,18 @@ def machines(done: list[tuple[str, int]]) -> str:
             " same kernels, its seconds are the machine's.*\n\n")
 
 
+def opening(done: list[tuple[str, int]], with_albl: bool) -> str:
+    """A report's first lines: how many of the 60 episodes of the paper's Tables I and II are in, and of ALBL's
+    where the report holds them (else that it leaves them out), then the CPUs its episodes ran on."""
+    core = [(n, s) for n, s in done if n in MOTIVATORS]
+    albl = len(done) - len(core)
+    if with_albl:
+        count = f"{len(core)} of {CORE} episodes (and {albl} of {len(episodes()) - CORE} ALBL episodes) of"
+        return count + " Takahashi et al. 2018's whole sweep are in.\n\n" + machines(done)
+    return (f"{len(core)} of {CORE} episodes of Takahashi et al. 2018's whole sweep are in; this report leaves ALBL's"
+            f" {albl} out (ALBL has no reference implementation of its own).\n\n" + machines(core))
+
+
 def report() -> None:
     """The reports over every committed episode (Takahashi et al. 2018's unpaired test, and the paired one), and,
     where ``ct_reference.csv`` is here, over the six motivators' episodes with the reference implementations' CT;
@@ -303,8 +315,6 @@ def report() -> None:
     if not done:
         return
     core = sum(n in MOTIVATORS for n, _ in done)
-    count = (f"{core} of {CORE} episodes (and {len(done) - core} of {len(episodes()) - CORE} ALBL episodes) of"
-             " Takahashi et al. 2018's whole sweep are in.\n\n") + machines(done)
     motivators = [str((EPISODES / n).relative_to(ROOT)) for n in MOTIVATORS if (EPISODES / n).is_dir()]
     reports = {test: [str(EPISODES.relative_to(ROOT)), "--test", test] for test in ("unpaired", "paired")}
     if CT_REFERENCE.is_file():  # ALBL has no reference implementation of its own: its arms' CTs would be summed
@@ -314,7 +324,7 @@ def report() -> None:
         subprocess.run(["graspal", "report", *arguments, "--out", str(out.relative_to(ROOT))], cwd=ROOT, check=True,
                        stdout=subprocess.DEVNULL)
         path = out / "report.md"
-        path.write_text(count + path.read_text())
+        path.write_text(opening(done, with_albl=name != "reference_ct") + path.read_text())
     if core and all((EPISODES / n).is_dir() for n in MOTIVATORS) and CT_REFERENCE.is_file():
         subprocess.run([sys.executable, str(HERE / "compare.py")], cwd=ROOT, check=True)
 
