@@ -33,7 +33,8 @@ OPTIONS = [
     PluginOption("backend", "pybullet", "graspal.backends.pybullet.backend.PybulletBackend", PybulletConfig,
                  "a simulated uBot-6-like robot in pybullet (p.DIRECT, one client per collect worker)"),
     PluginOption("controller", "reach", "graspal.control.reach.Reach", Reach.Config,
-                 "REACH: bimanual endpoint position controller, Δu = −k J# φ (Wong et al. 2016 §II-B)"),
+                 "REACH: bimanual endpoint position controller (Wong et al. 2016 §II-B), Δu = −k J# φ "
+                 "(Takahashi et al. 2018 §III-A; Wong et al. 2016 §II-A without the gain k)"),
     PluginOption("controller", "compress", "graspal.control.compress.Compress", Compress.Config,
                  "COMPRESS: drives the hands together, quadratic error between F_ref and the measured force "
                  "(Takahashi et al. 2018 §IV-C)"),
@@ -60,10 +61,10 @@ OPTIONS = [
                  "Maximum Entropy with Input Noise (MEIN), Takahashi et al. 2018 eq. (4): mean entropy over N_ε "
                  "goals g + ε, ε_i ~ U(0, r_i)"),
     PluginOption("motivator", "ee", f"{MOTIVATORS}.expected_error.ExpectedError", LookaheadConfig,
-                 "Expected Error Reduction (EE), Takahashi et al. 2018 eqs. (5)–(6): the least expected future "
-                 "entropy over U_e"),
+                 "Expected Error Reduction (EE), Takahashi et al. 2018 eqs. (5)–(6): the least worst-case future "
+                 "entropy over U_e, max over γ of P(γ|x)·Ĥ"),
     PluginOption("motivator", "hybrid", f"{MOTIVATORS}.expected_error.Hybrid", LookaheadConfig,
-                 "Hybrid (H), Takahashi et al. 2018 eq. (7): current entropy minus the expected future entropy"),
+                 "Hybrid (H), Takahashi et al. 2018 eq. (7): current entropy minus EE's worst-case future entropy"),
 
 ]
 

@@ -1,10 +1,11 @@
 """Running a control program closed-loop on a robot and recording the trial (001 §II-C), on any backend.
 
 A trial opens with its pre-grasp frames: images taken with the robot still at its start pose, before
-the program's first command (001 §III predicts γ from images "taken before the grasp action started";
-each is a new read of the sensor, so its noise differs). Then each control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames,
-with the joints and the poses of the head, hands and camera, are kept at the frame rate and whenever
-the controller or its state changes (001 §II-C: 10 Hz plus a frame on every state change).
+the program's first command (001 §III predicts γ from K = 5 images, 001 Figs. 7–8 show images "taken
+before the grasp action started"; each is a new read of the sensor, so its noise differs). Then each
+control step records (φ, φ̇, γ^t) of the running controller and the hand forces; depth frames, with the
+joints and the poses of the head, hands and camera, are kept at the frame rate and whenever the
+controller or its state changes (001 §II-C: 10 Hz plus a frame on every state change).
 """
 
 from __future__ import annotations

@@ -22,8 +22,9 @@ class Compress(Primitive):
     Hand h's compression c_h is its measured inward contact force F_h = −f_h·d_h once that exceeds
     ``contact_force``; before contact it is the pseudo-force of the still-open grip,
     c_h = −κ · open_h, open_h the hand's distance from where the hands would be ``min_separation``
-    apart (001: set-point errors as a pseudo-force). The potential is the quadratic force error
-    φ = ½ Σ_h ((F_ref − c_h) / F_ref)² (000 §IV-C): it falls while the hands close, then while the
+    apart (001 §II-B: set-point errors as a pseudo-force). The potential is graspal's form of 000 §IV-C's
+    quadratic error between the reference and the current force, φ = ½ Σ_h ((F_ref − c_h) / F_ref)²
+    (the sum over hands and the scale 1/F_ref are graspal's): it falls while the hands close, then while the
     force rises, and is 0 when both hands press with F_ref. The motor step is
     Δs = −k J# φ_vec with φ_vec,h = (c_h − F_ref)/F_ref, J = diag(K_h / F_ref), K_h = ∂c_h/∂s_h
     (``stiffness`` in contact, κ while open), capped at ``max_speed``; the hand's set-point

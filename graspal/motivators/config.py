@@ -101,8 +101,9 @@ class ALBLConfig:
     query_time: float = option(
         math.inf, "t, seconds of a query in the Q_t to win (Takahashi et al. 2018: 1 or 30); inf: per query (Q_A)")
     p_min: float = option(
-        0.05, "EXP4.P's floor: every candidate is queried with probability >= p_min/|U_s|, every arm drawn >= "
-        "p_min/N (0.05: the best of 0.02-0.2 on the validation objects, docs/results/takahashi2018/quick/albl_floor)")
+        0.05, "EXP4.P's floor: every candidate is queried with probability >= p_min/|U_s|, every arm weighted "
+        "p_j >= p_min/N, drawn with probability (1 - p_min)·p_j (0.05: the best of 0.02-0.2 on the validation "
+        "objects, docs/results/takahashi2018/quick/albl_floor)")
     advice: str = option(
         "all", '"all": every arm scores U_s each query (EXP4.P, unbiased; all their CT is ALBL\'s); '
         '"drawn": only the drawn arm runs (q_t(x) misses the others\' agreement)')

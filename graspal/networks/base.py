@@ -1,6 +1,7 @@
 """The network plugin kind: f_γ(z, g, s) → logits of P(γ | x) for the grasp controller (000 §III-A).
 
-The conv trunk sees only the depth image z; goals g and head angle s join after it (000 §IV-B).
+The conv trunk sees only the depth image z; goals g and head angle s join after it (graspal's layout:
+000 §IV-B leaves it to its Fig. 3, which the text does not give).
 Splitting ``trunk`` from ``head`` lets motivators run the deterministic trunk once and repeat only
 the head (MC dropout, input noise on g). A network may split its head further (:class:`HeadSplit`):
 the share of the features, once per candidate; the goals' join; the layers from the first dropout on.

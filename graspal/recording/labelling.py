@@ -8,12 +8,14 @@ reported with their reasons. Trials of different splits (``Trial.split``: traini
 set of novel objects) never share a :class:`Samples`.
 
 A novel-object trial's samples are its pre-grasp frames (``Frame.pregrasp``): the images the robot
-takes at rest before its program acts, which are what it has when it must predict γ (001 §III). A
-training trial's samples are drawn from all its frames, as below.
+takes at rest before its program acts, which are what it has when it must predict γ (001 §III sums the
+predictions of K = 5 of them; 001 Figs. 7–8: images "taken before the grasp action started"). 000 §IV-C
+takes 10 samples from all of a test trial's frames instead; graspal keeps the test to what a prediction is
+made from. A training trial's samples are drawn from all its frames, as below.
 
 Frames are chosen by stratified sampling: a trial's eligible frames are cut into ``count``
 equal, consecutive strata and one frame is drawn uniformly from each. The samples so span
-the whole grasp, as the papers' 20 (train) and 10 (test) samples per trial do, without the
+the whole grasp, as 000 §IV-C's 20 samples per training trial do, without the
 near-duplicates that neighbouring 10 Hz frames give a purely random draw (001 §II-C subsamples
 for that reason), and the draw still varies with the seed where a fixed even spacing would
 not. With ``include_first`` the first stratum always gives its first frame: the view before

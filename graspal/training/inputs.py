@@ -1,4 +1,5 @@
-"""Checks that the inputs reach the network's layers at a usable scale (001 §II-D scales depth to [0, 1]),
+"""Checks that the inputs reach the network's layers at a usable scale (graspal scales depth to [0, 1];
+001 §II-D gives only the 160×120 subsampling),
 and that a network's goal probes model the camera that recorded the trials.
 
 ConvNet clips depth to [depth_min, depth_max] and scales it to [0, 1], and scales goals and head angle

@@ -61,7 +61,8 @@ def first_frames(samples: Samples, k: int) -> dict[int, np.ndarray]:
 
 
 def predict_trials(network: nn.Module, samples: Samples, k: int = 5, batch_size: int = 256) -> TrialPredictions:
-    """Decide each trial's γ from its first K frames (001 §III, K = 5: images taken before the grasp).
+    """Decide each trial's γ from its first K frames (001 §III, K = 5; images taken before the
+    grasp, 001 Figs. 7–8).
 
     A novel-object set's samples (the label stage's val, test and near) are exactly each trial's pre-grasp
     frames: taken at the start pose, all at t = 0, before the first controller command, each a new read of

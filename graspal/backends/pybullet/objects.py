@@ -8,7 +8,8 @@ its width (narrower than the hands' closest approach), its shape (round things r
 reports and tests; the label always comes from physics.
 
 Three disjoint hand-made sets: TRAINING (12 targets, mostly graspable), NEAR (10 novel targets, half
-of them not graspable for a cause a depth image shows, 001 §III) and DISTRACTORS (blocks, bats and
+of them not graspable, as in 001 §III, where they are not tall or massive enough; here each for a cause a
+depth image shows) and DISTRACTORS (blocks, bats and
 toys put out of reach, on top of others, or where they occlude, 001 §II-C). The distractors are
 training targets too (SceneConfig.train_objects): each fails for a stated cause, so the training
 trials meet every cause of failure the novel objects have, on the target itself. NEAR's objects are
