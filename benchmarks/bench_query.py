@@ -42,7 +42,7 @@ from graspal.motivators.entropy import MaxEntropy  # noqa: E402
 from graspal.networks.conv import ConvNet  # noqa: E402
 from graspal.query.config import QueryConfig  # noqa: E402
 from graspal.query.lockstep import Lockstep  # noqa: E402
-from graspal.query.loop import x_star  # noqa: E402
+from graspal.motivators.base import x_star  # noqa: E402
 from graspal.query.update import TorchUpdate  # noqa: E402
 from graspal.training.predict import accuracy, probabilities  # noqa: E402
 from graspal.training.step import train_step  # noqa: E402

@@ -29,7 +29,7 @@ from graspal.core.pool import Pool
 from graspal.motivators.base import QueryContext, UpdateRule
 from graspal.networks.config import ProbeConfig
 from graspal.networks.conv import ConvNet
-from graspal.query.loop import x_star
+from graspal.motivators.base import x_star
 from graspal.query.update import TorchUpdate
 
 HUGE = str(10**22)

@@ -56,9 +56,11 @@ class LiveBackend(Protocol):
 
     max_workers: int  # how many parallel workers this backend supports (1 for a single robot)
 
-    def start(self, worker: int) -> None: ...
+    def start(self, worker: int) -> None:
+        """Open worker ``worker``'s own connection to the robot (0 ≤ worker < max_workers), before its first trial."""
 
-    def stop(self) -> None: ...
+    def stop(self) -> None:
+        """Close what :meth:`start` opened: once per start, when the worker's trials end or one of them raised."""
 
     def new_scene(self, seed: int, split: str) -> Observation:
         """Set up a scene for one trial (objects, poses, head angle) from ``seed``; return what the robot sees."""

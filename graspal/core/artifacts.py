@@ -369,6 +369,13 @@ def read_balance(label_dir: Path) -> dict[str, Any]:
 # The blocks a report reads: the held-out training trials at the epoch the validation objects chose, and the
 # sealed test objects ("novel objects"), per sample and per trial.
 TRAIN_SCORES = ("heldout_training_objects", "novel_objects_per_sample", "novel_objects_per_trial")
+# Each block of train/summary.json's scores as warnings and reports name it (a per-trial block's K after it).
+SCORE_NAMES = {"heldout_training_objects": "held-out training objects, per sample",
+               "validation_objects_per_sample": "validation objects, per sample",
+               "validation_objects_per_trial": "validation objects, per trial",
+               "novel_objects_per_sample": "sealed test objects, per sample",
+               "novel_objects_per_trial": "sealed test objects, per trial",
+               "near_objects_per_trial": "near twins of training objects, per trial"}
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,15 @@ with the recorded one. The agreement rate bounds the accuracy any predictor of Î
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable
+from typing import TYPE_CHECKING, Iterable
 
 import numpy as np
 
 from graspal.control.base import Controller
 from graspal.core.trial import Trial
+
+if TYPE_CHECKING:  # pybullet is imported where a backend is built, not here
+    from graspal.backends.pybullet.backend import PybulletBackend
 
 
 @dataclass(frozen=True)
@@ -32,8 +35,8 @@ class Replay:
         return float(np.mean([g == self.recorded for g in self.replayed]))
 
 
-def replay_trials(backend, controller: Controller, trials: Iterable[Trial], replays: int, position_sd: float,
-                  yaw_sd: float, seed: int = 0) -> list[Replay]:
+def replay_trials(backend: PybulletBackend, controller: Controller, trials: Iterable[Trial], replays: int,
+                  position_sd: float, yaw_sd: float, seed: int = 0) -> list[Replay]:
     """Replay each labelled trial ``replays`` times on ``backend`` (a started PybulletBackend)."""
     out = []
     for trial in trials:

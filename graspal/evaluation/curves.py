@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-SECONDS = ("selection_s", "robot_s", "update_s")  # the measured times of each query, in curve.csv's order
+from graspal.core.artifacts import CURVE_SECONDS
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays: compared by identity
@@ -30,7 +30,7 @@ class LearningCurve:
 
     def __post_init__(self) -> None:
         acc = np.asarray(self.accuracy, dtype=np.float64)
-        times = {name: np.array(getattr(self, name), dtype=np.float64) for name in SECONDS}
+        times = {name: np.array(getattr(self, name), dtype=np.float64) for name in CURVE_SECONDS}
         if acc.ndim != 1 or acc.size == 0 or any(t.shape != acc.shape for t in times.values()):
             shapes = ", ".join(f"{name} {t.shape}" for name, t in times.items())
             raise ValueError(f"learning curve: expected four equal 1-d arrays of length Q+1 >= 1, got shapes "
@@ -52,8 +52,8 @@ class LearningCurve:
 
     def mean_s(self, name: str) -> float:
         """Mean seconds per query of ``name`` (selection_s: 000 Table II's CT; robot_s; update_s)."""
-        if name not in SECONDS:
-            raise ValueError(f"learning curve: {name!r}: expected one of {', '.join(SECONDS)}")
+        if name not in CURVE_SECONDS:
+            raise ValueError(f"learning curve: {name!r}: expected one of {', '.join(CURVE_SECONDS)}")
         if self.queries == 0:
             raise ValueError(f"learning curve: no queries, so no {name} per query")
         return float(getattr(self, name)[1:].mean())

@@ -58,8 +58,8 @@ import torch
 from graspal.core.clock import device_clock
 from graspal.core.pool import Candidates
 from graspal.motivators.bandit import Exp4
-from graspal.motivators.base import Motivator, QueryContext
-from graspal.motivators.common import predict
+from graspal.motivators.base import Motivator, QueryContext, x_star
+from graspal.motivators.common import picked, predict
 from graspal.motivators.config import ALBLConfig, FLOOR
 from graspal.networks.base import GraspNetwork
 
@@ -176,9 +176,7 @@ class ActiveLearningByLearning:
         self.rewards.rounds.append(query)
         self.previous = {key: value.detach().clone() for key, value in network.state_dict().items()}
         self.last = self.names[k] if k < len(self.arms) else FLOOR
-        scores = torch.zeros(n, device=context.candidates.index.device)
-        scores[x] = 1.0
-        return scores
+        return picked(n, x, context.candidates.index.device)
 
     def _advice(self, network: GraspNetwork, context: QueryContext, k: int) -> list[int | None]:
         """x*_j of every arm that runs (all, or the drawn k alone), timing each into c_j as selection_s is timed."""
@@ -188,11 +186,7 @@ class ActiveLearningByLearning:
             if self.config.advice == "drawn" and j != k:
                 continue
             start = device_clock(device)
-            scores = arm.scores(network, context)
-            if tuple(scores.shape) != (len(context.candidates.index),) or not bool(torch.isfinite(scores).all()):
-                raise RuntimeError(f"motivator albl: arm {self.names[j]} gave {tuple(scores.shape)} scores, "
-                                   f"expected {len(context.candidates.index)} finite ones")
-            picks[j] = int(torch.argmax(scores))  # x*, as the query loop takes it
+            picks[j] = x_star(arm.scores(network, context), len(context.candidates.index), f"albl.arms.{self.names[j]}")
             self.costs[j] = device_clock(device) - start
         return picks
 

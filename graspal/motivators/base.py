@@ -1,4 +1,4 @@
-"""The motivator plugin kind: which sample x* to query next (000 §III-B, eqs. 2–8)."""
+"""The motivator plugin kind: which sample x* to query next (000 §III-B, eqs. 2–8), and x* itself, the argmax."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import torch
 
 from graspal.core.pool import Candidates
 from graspal.networks.base import GraspNetwork
+from graspal.training.step import Diverged
 
 
 @dataclass(frozen=True)
@@ -45,3 +46,16 @@ class Motivator(Protocol):
 
     def scores(self, network: GraspNetwork, context: QueryContext) -> torch.Tensor:
         """(len(candidates),) scores; must leave ``network``'s weights and mode unchanged."""
+
+
+def x_star(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> int:
+    """x* = argmax (the first of equal maxima), refusing scores of the wrong shape or not finite; with the
+    query's ``lr``, scores not finite are divergence (EE's and Hybrid's look-ahead steps at that rate)."""
+    if tuple(scores.shape) != (n,):
+        raise RuntimeError(f"motivator {name}: {tuple(scores.shape)} scores for {n} candidates")
+    if not bool(torch.isfinite(scores).all()):
+        bad = f"{int((~torch.isfinite(scores)).sum())} of {n}"
+        if lr is not None:
+            raise Diverged("query", f"in motivator {name}'s scores ({bad} not finite)", "query.lr", lr)
+        raise RuntimeError(f"motivator {name}: {bad} scores are not finite")
+    return int(torch.argmax(scores))

@@ -21,6 +21,13 @@ from graspal.networks.base import GraspNetwork, kept_mode
 Scorer = Callable[..., torch.Tensor]  # (network, context, **options) -> (len(candidates),) scores
 
 
+def picked(n: int, i: int, device: torch.device | str, dtype: torch.dtype = torch.float32) -> torch.Tensor:
+    """Scores of a motivator that picks x* itself (R, 000 eq. 8; ALBL's draw): 1 at candidate ``i``, 0 elsewhere."""
+    scores = torch.zeros(n, dtype=dtype, device=device)
+    scores[i] = 1
+    return scores
+
+
 def entropy(logits: torch.Tensor) -> torch.Tensor:
     """H[Γ|x] = −Σ_γ P(γ|x) log P(γ|x) in nats, per row of (n, |Γ|) logits (000 eq. 2)."""
     log_p = torch.log_softmax(logits, dim=-1)

@@ -161,13 +161,14 @@ def head_entropies(layers: list[nn.Linear], pairs: Pairs, x_e: torch.Tensor, out
     return torch.cat(out)
 
 
-def trunk_grads(network: GraspNetwork, z: torch.Tensor, cotangents: torch.Tensor, names: list[str]) -> dict:
+def trunk_grads(network: GraspNetwork, z: torch.Tensor, cotangents: torch.Tensor,
+                names: list[str]) -> dict[str, torch.Tensor]:
     """Per-pair gradients {name: (P, *shape)} of the trunk's weights ``names``: for each candidate, the
     VJP of z ↦ trunk(z) with the gradients at its features for γ = 0 and 1 (torch.func, vmapped)."""
     trunk = Method(network, "trunk")
     weights = {name: p.detach() for name, p in network.named_parameters() if name in names}
 
-    def per_candidate(z1: torch.Tensor, c: torch.Tensor) -> dict:
+    def per_candidate(z1: torch.Tensor, c: torch.Tensor) -> dict[str, torch.Tensor]:
         _, pull = vjp(lambda w: functional_call(trunk, {f"module.{k}": v for k, v in w.items()}, (z1[None],))[0],
                       weights)
         return vmap(pull)(c)[0]
@@ -213,7 +214,8 @@ def full_entropies(network: GraspNetwork, layers: list[nn.Linear], pairs: Pairs,
     return torch.cat(out)
 
 
-def future_entropies(network: GraspNetwork, context: QueryContext, lookahead: str) -> tuple | None:
+def future_entropies(network: GraspNetwork, context: QueryContext,
+                     lookahead: str) -> tuple[torch.Tensor, torch.Tensor] | None:
     """(logits (n, 2) of P_θ(γ|x) on U_s, Ĥ_θ|(x,γ) (n, 2) of eq. (6) for γ = 0, 1), or None where the
     closed form does not apply (nothing drawn then: the reference runs instead)."""
     rule = context.update

@@ -26,7 +26,7 @@ import torch
 
 from graspal.core.errors import require
 from graspal.motivators.base import QueryContext
-from graspal.motivators.common import forward, predict
+from graspal.motivators.common import forward, picked, predict
 from graspal.motivators.config import MAX_DRAWS
 from graspal.networks.base import GraspNetwork, kept_mode
 
@@ -72,9 +72,8 @@ def variation_ratio(p: torch.Tensor, generator: torch.Generator) -> torch.Tensor
 
 def uniform(p: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
     """R, Takahashi et al. 2018 eq. (8): i* ~ Uniform(1, n) scored 1, every other candidate 0."""
-    scores = torch.zeros(len(p), dtype=p.dtype, device=p.device)
-    scores[int(torch.randint(len(p), (1,), generator=generator, device=generator.device))] = 1
-    return scores
+    return picked(len(p), int(torch.randint(len(p), (1,), generator=generator, device=generator.device)), p.device,
+                  p.dtype)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ import torch
 
 from graspal.core.trial import GOAL_SIZE
 from graspal.motivators.base import QueryContext
-from graspal.motivators.common import entropy, forward, predict, require_dropout
+from graspal.motivators.common import entropy, forward, picked, predict, require_dropout
 from graspal.networks.base import GraspNetwork, kept_mode
 from graspal.training.step import optimizer, train_step
 
@@ -32,9 +32,7 @@ def uniform(network: GraspNetwork, context: QueryContext) -> torch.Tensor:
     """R, eq. (8): i* ~ Uniform(1, |U|); score 1 at i*, 0 elsewhere (the network is not consulted)."""
     n = len(context.candidates)
     i = int(torch.randint(n, (1,), generator=context.generator, device=context.generator.device))
-    scores = torch.zeros(n, device=context.candidates.index.device)
-    scores[i] = 1.0
-    return scores
+    return picked(n, i, context.candidates.index.device)
 
 
 def max_entropy(network: GraspNetwork, context: QueryContext) -> torch.Tensor:

@@ -37,7 +37,7 @@ from graspal.motivators.base import Motivator
 from graspal.networks.conv import ConvNet
 from graspal.networks.stacked import StackedConvNet, episode_optimizer_state, stacked_optimizer_state
 from graspal.query.config import QueryConfig
-from graspal.query.loop import Episode
+from graspal.query.loop import Episode, Learner
 from graspal.query.state import load_batch, save_batch, save_state
 from graspal.training.step import optimizer, require_finite_weights
 

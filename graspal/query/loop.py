@@ -32,7 +32,7 @@ from graspal.core.artifacts import CurveRow, write_curve
 from graspal.core.clock import device_clock
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
-from graspal.motivators.base import Motivator, QueryContext, UpdateRule
+from graspal.motivators.base import Motivator, QueryContext, UpdateRule, x_star
 from graspal.networks.base import GraspNetwork
 from graspal.query.config import QueryConfig
 from graspal.query.initial import initial_labelled
@@ -40,7 +40,6 @@ from graspal.query.sources import PoolSource, Source
 from graspal.query.state import load_state, save_state
 from graspal.query.update import TorchUpdate, Update
 from graspal.training.predict import accuracy
-from graspal.training.step import Diverged
 
 Accuracy = Callable[[GraspNetwork, Pool], float]  # novel-object test accuracy of the network
 
@@ -55,21 +54,8 @@ def episode_streams(seed: int) -> tuple[np.random.Generator, torch.Generator, to
     )
 
 
-def x_star(scores: torch.Tensor, n: int, name: str, lr: float | None = None) -> int:
-    """x* = argmax (the first of equal maxima), refusing scores of the wrong shape or not finite; with the
-    query's ``lr``, scores not finite are divergence (EE's and Hybrid's look-ahead steps at that rate)."""
-    if tuple(scores.shape) != (n,):
-        raise RuntimeError(f"motivator {name}: {tuple(scores.shape)} scores for {n} candidates")
-    if not bool(torch.isfinite(scores).all()):
-        bad = f"{int((~torch.isfinite(scores)).sum())} of {n}"
-        if lr is not None:
-            raise Diverged("query", f"in motivator {name}'s scores ({bad} not finite)", "query.lr", lr)
-        raise RuntimeError(f"motivator {name}: {bad} scores are not finite")
-    return int(torch.argmax(scores))
-
-
 def episode_settings(network: GraspNetwork, motivator: Motivator, name: str, config: QueryConfig, seed: int,
-                     train: Samples, test: Samples) -> dict:
+                     train: Samples, test: Samples) -> dict[str, Any]:
     """What an episode's results depend on, stored with its state so a resume with other settings is refused."""
     options = getattr(motivator, "config", None)
     return {

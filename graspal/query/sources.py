@@ -40,9 +40,13 @@ class Source(Protocol):
     def answer(self, pool: Pool, candidates: Candidates, choice: int, query: int) -> int | None:
         """Reveal the label of candidate ``choice``; return its pool row (None: the trial gave no label)."""
 
-    def state_dict(self, pool: Pool) -> dict[str, Any]: ...
+    def state_dict(self, pool: Pool) -> dict[str, Any]:
+        """What the source changed in ``pool`` and needs to continue identically (a live source: the samples its
+        trials added), saved with every finished query; tensors only where the pool's are."""
 
-    def load_state_dict(self, pool: Pool, state: dict[str, Any]) -> None: ...
+    def load_state_dict(self, pool: Pool, state: dict[str, Any]) -> None:
+        """Put :meth:`state_dict`'s ``state`` back into a fresh ``pool`` on resume (a live source: append its
+        samples, in order)."""
 
 
 class PoolSource:

@@ -29,7 +29,8 @@ class Update(Protocol):
     def state_dict(self) -> dict[str, Any]:
         """Everything besides the network's weights needed to continue identically (optimiser state)."""
 
-    def load_state_dict(self, state: dict[str, Any]) -> None: ...
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`state_dict`'s ``state`` on resume, the network's weights already loaded."""
 
 
 class TorchUpdate:

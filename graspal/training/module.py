@@ -69,7 +69,7 @@ class GraspModule(L.LightningModule):
             self.mirror.manual_seed(derive_seed(self.seed, MIRROR, self.current_epoch))
         self._train.zero_()
 
-    def training_step(self, batch, batch_idx: int) -> torch.Tensor:
+    def training_step(self, batch: tuple[torch.Tensor, ...], batch_idx: int) -> torch.Tensor:
         z, g, s, y = batch
         if self.mirror is not None:
             z = mirrored(z, torch.rand(len(z), generator=self.mirror) < 0.5)
@@ -85,7 +85,7 @@ class GraspModule(L.LightningModule):
     def on_validation_epoch_start(self) -> None:
         self._val.zero_()
 
-    def validation_step(self, batch, batch_idx: int) -> None:
+    def validation_step(self, batch: tuple[torch.Tensor, ...], batch_idx: int) -> None:
         z, g, s, y = batch
         logits = self.network(z, g, s)
         loss = F.cross_entropy(logits, y, reduction="sum")

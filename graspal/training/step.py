@@ -6,6 +6,7 @@ Both build their optimiser here, by the names both papers use ("adam" of 000 §I
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import torch
@@ -30,7 +31,7 @@ def require_finite_weights(network: torch.nn.Module, stage: str, when: str, key:
         raise Diverged(stage, when, key, lr)
 
 
-def build_optimizer(params, config: OptimizerConfig) -> torch.optim.Optimizer:
+def build_optimizer(params: Iterable[torch.nn.Parameter], config: OptimizerConfig) -> torch.optim.Optimizer:
     """The torch optimiser ``config`` names, over ``params``."""
     if config.name == "rmsprop":
         return torch.optim.RMSprop(params, lr=config.learning_rate, alpha=config.alpha, eps=config.eps,

@@ -17,9 +17,9 @@ import numpy as np
 
 from graspal.app.rundir import RunDir, StageRecord
 from graspal.core import artifacts
-from graspal.core.artifacts import CURVE, METRICS, NOVEL_OBJECTS, OBJECT_TABLES, ArtifactError, ObjectRow
+from graspal.core.artifacts import CURVE, CURVE_SECONDS, METRICS, NOVEL_OBJECTS, OBJECT_TABLES, ArtifactError, ObjectRow
 from graspal.core.errors import InputError
-from graspal.evaluation.curves import SECONDS, LearningCurve
+from graspal.evaluation.curves import LearningCurve
 
 ARM = "arm"  # curve.csv's note of ALBL (graspal.motivators.albl): the arm that chose each query's x*
 
@@ -165,7 +165,7 @@ def _load_query(path: Path) -> QueryRun:
     rows = artifacts.read_curve(path / "query")
     try:
         curve = LearningCurve(np.array([r.accuracy for r in rows]),
-                              *(np.array([getattr(r, s) for r in rows]) for s in SECONDS))
+                              *(np.array([getattr(r, s) for r in rows]) for s in CURVE_SECONDS))
     except ValueError as err:
         raise ArtifactError(f"{CURVE.of_run(path)}: {err}") from None
     train = record.inputs.get("train")

@@ -18,9 +18,10 @@ from graspal.app.report.runs import Problem, QueryRun, TrainRun, expand_multirun
 from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, per_episode, ranking, table1, table2
 from graspal.app.rundir import RunDir
 from graspal.core import atomic
+from graspal.core.artifacts import CURVE_SECONDS, SCORE_NAMES, TRAIN_SCORES
 from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
-from graspal.evaluation.curves import SECONDS, Setting, mean_filter, settings
+from graspal.evaluation.curves import Setting, mean_filter, settings
 from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
 from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
 
@@ -176,12 +177,12 @@ def _figures_section(rep: _Report, results: list[SettingResult], asymptote: floa
 
 
 def _episodes_csv(rep: _Report, results: list[SettingResult], episodes: Episodes) -> Csv:
-    out = Csv(("run", "motivator", "seed", "queries", *(f"mean_{s}" for s in SECONDS),
+    out = Csv(("run", "motivator", "seed", "queries", *(f"mean_{s}" for s in CURVE_SECONDS),
                *(f"alc_{r.setting.name}" for r in results)))
     for n, runs in episodes.items():
         for i, run in enumerate(runs):
             c = run.curve
-            out.rows.append((rep.name(run.job.path), n, run.job.seed, c.queries, *(c.mean_s(s) for s in SECONDS),
+            out.rows.append((rep.name(run.job.path), n, run.job.seed, c.queries, *(c.mean_s(s) for s in CURVE_SECONDS),
                              *(float(r.alc[n][i]) for r in results)))
     return out
 
@@ -215,7 +216,7 @@ def _query_sections(rep: _Report, episodes: Episodes, chosen: list[Setting], tes
 
     order = list(episodes)
     labels = {n: label(n) for n in order}
-    seconds = {n: {s: np.array([r.curve.mean_s(s) for r in rs]) for s in SECONDS} for n, rs in episodes.items()}
+    seconds = {n: {s: np.array([r.curve.mean_s(s) for r in rs]) for s in CURVE_SECONDS} for n, rs in episodes.items()}
     shown, numbers = table2(order, labels, results, seconds)
     if rep.ct is not None:
         shown = replace(shown, caption=f"{shown.caption} CT here: {rep.ct_words()}, the same on every query.")
@@ -277,9 +278,8 @@ def natural(text: str) -> list[int | str]:
 
 def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[TrainRun]) -> None:
     """Each network's three accuracies beside the majority class's (train/summary.json), and its warnings."""
-    heads = {"heldout_training_objects": "held-out training objects, per sample",
-             "novel_objects_per_sample": "sealed test objects, per sample",
-             "novel_objects_per_trial": "sealed test objects, per trial (K summed pre-grasp predictions)"}
+    heads = {key: SCORE_NAMES[key] + (" (K summed pre-grasp predictions)" if key.endswith("_per_trial") else "")
+             for key in TRAIN_SCORES}
     shown, numbers = [], Csv(("network", "runs", *(f"{k}_{m}" for k in heads for m in ("accuracy", "majority")),
                               *(f"{k}_accuracy_sd" for k in heads)))
     for net in networks:

@@ -108,12 +108,8 @@ class Train(Stage):
             "novel_objects_per_trial": per_trial("test"),
             **({"near_objects_per_trial": per_trial("near")} if "near" in novel else {}),
         }
-        names = {"heldout_training_objects": "held-out training objects, per sample",
-                 "validation_objects_per_sample": "validation objects, per sample",
-                 "validation_objects_per_trial": f"validation objects, per trial (K = {k})",
-                 "novel_objects_per_sample": "sealed test objects, per sample",
-                 "novel_objects_per_trial": f"sealed test objects, per trial (K = {k})",
-                 "near_objects_per_trial": f"near twins of training objects, per trial (K = {k})"}
+        names = {key: name + (f" (K = {k})" if key.endswith("_per_trial") else "")
+                 for key, name in artifacts.SCORE_NAMES.items()}
         warnings = [w for key, s in scored.items() if (w := learned_nothing(names[key], s))] + warnings
         heldout, sample, trial = (scored[key] for key in artifacts.TRAIN_SCORES)
         validation = scored["validation_objects_per_trial"]
