@@ -69,8 +69,9 @@ class Setting:
     """An x-axis of 000 §IV-D: Q_A (``t`` is None, x = number of queries) or Q_t."""
 
     t: float | None = None  # query (execution) time in seconds; None = Q_A
-    count_update: bool = False  # Q_t only: add the network's update to CT on the axis (000's Q_t
-    # counts query time + computation time; graspal reads its CT as the motivator's alone, Table II's R at 8e-5 s)
+    # Q_t only: add the network's update to CT on the axis. 000's Q_t counts "query time + computation time";
+    # graspal reads that CT as the motivator's alone, as Table II's 8e-5 s for R suggests.
+    count_update: bool = False
 
     def __post_init__(self) -> None:
         if self.t is not None and not (math.isfinite(self.t) and self.t >= 0.0):
