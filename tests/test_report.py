@@ -107,6 +107,12 @@ def test_expand_multirun_finds_job_dirs_in_natural_order(sweep):
     assert len(expand_multirun(sweep["query"].parent)) == sweep["n"] + 4 + 4
 
 
+def test_job_dirs_named_with_numbers_inside_sort_by_their_numbers(tmp_path: Path) -> None:
+    for name in ("albl_t30", "albl_t1", "seed=10", "seed=9", "ee"):
+        (tmp_path / name / ".hydra").mkdir(parents=True)
+    assert [j.name for j in expand_multirun(tmp_path)] == ["albl_t1", "albl_t30", "ee", "seed=9", "seed=10"]
+
+
 def test_load_sweep_sorts_runs_into_used_missing_partial_failed(sweep):
     s = load_sweep(expand_multirun(sweep["query"]))
     n = sweep["n"]

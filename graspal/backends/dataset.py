@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
 from graspal.core.errors import ConfigError, require
 from graspal.core.options import option
+from graspal.core.order import natural
 from graspal.core.trial import Trial
-
-
-def _natural(path: Path) -> list[str | int]:
-    """Sort key putting shard-2 before shard-10."""
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path.name)]
 
 
 @dataclass
@@ -38,7 +33,7 @@ class DatasetBackend:
         if not root.is_dir():
             raise ConfigError(f"backend.path={config.path!r}: {root} is not a directory")
         folder = root if any(root.glob("*.mcap")) else root / "collect"
-        files = sorted(folder.glob("*.mcap"), key=_natural)
+        files = sorted(folder.glob("*.mcap"), key=lambda shard: natural(shard.name))
         if not files:
             where = f"{root} nor in {root / 'collect'}"
             raise ConfigError(f"backend.path={config.path!r}: no *.mcap shards in {where}")

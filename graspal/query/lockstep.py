@@ -20,6 +20,7 @@ episode's share; ``selection_s`` its motivator's own time.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -28,8 +29,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from graspal.core.artifacts import CurveRow, write_curve
-from graspal.core.clock import device_clock
+from graspal.core.artifacts import CurveRow
 from graspal.core.errors import require
 from graspal.core.pool import Pool
 from graspal.core.samples import Samples
@@ -37,7 +37,7 @@ from graspal.motivators.base import Motivator
 from graspal.networks.conv import ConvNet
 from graspal.networks.stacked import StackedConvNet, episode_optimizer_state, stacked_optimizer_state
 from graspal.query.config import QueryConfig
-from graspal.query.loop import Episode, Learner
+from graspal.query.loop import Episode, Learner, drive
 from graspal.query.state import load_batch, save_batch, save_state
 from graspal.training.step import optimizer, require_finite_weights
 
@@ -115,38 +115,17 @@ def run_lockstep(
             "as many networks, motivators, seeds and directories, at least one of each")
     require(len({Path(d).resolve() for d in directories}) == len(directories), "directories",
             [str(d) for d in directories], "one directory per episode")
-    episodes = [Episode(n, m, train, test, config, seed, d, device=device)
-                for n, m, seed, d in zip(networks, motivators, seeds, directories)]
+    episodes = [Episode(n, m, train, test, config, seed, d, device=device,
+                        on_row=None if on_row is None else functools.partial(on_row, i))
+                for i, (n, m, seed, d) in enumerate(zip(networks, motivators, seeds, directories))]
     saved = load_batch(Path(state), [e.settings for e in episodes])
-    updates = None if saved is None else [e.restore(s, n) for e, s, n in zip(episodes, saved, networks)]
+    restored = None if saved is None else [e.restore(s, n) for e, s, n in zip(episodes, saved, networks)]
     learner: Learner = Lockstep(networks, config)
-    generators = [e.update_generator for e in episodes]
 
     def save() -> None:
         save_batch(Path(state), [e.state(n, learner.state_dict(i)) for i, (e, n) in enumerate(zip(episodes, networks))])
-        for i, e in enumerate(episodes):
-            write_curve(e.directory, e.curve)
-            if on_row is not None:
-                on_row(i, e.curve[-1])
 
-    def step(labelled: list[np.ndarray], steps: int) -> None:
-        start = device_clock(episodes[0].device)
-        learner.update([e.pool for e in episodes], labelled, steps, generators)
-        share = (device_clock(episodes[0].device) - start) / len(episodes)
-        for e, accuracy in zip(episodes, learner.score([e.test_pool for e in episodes])):
-            e.record(accuracy, share)
-        save()
-
-    if updates is None:
-        step([e.begin() for e in episodes], config.initial_steps)
-    else:
-        learner.load_state_dicts(updates)
-        for e in episodes:
-            write_curve(e.directory, e.curve)
-    while not episodes[0].done:
-        for e, network in zip(episodes, networks):
-            e.ask(network)
-        step([np.asarray(e.labelled) for e in episodes], config.steps)
+    drive(episodes, learner, restored, save)
     for i, (e, network) in enumerate(zip(episodes, networks)):
         save_state(e.directory, e.state(network, learner.state_dict(i)))
     return [e.curve for e in episodes]

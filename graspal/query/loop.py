@@ -228,6 +228,45 @@ class Episode:
             self.on_row(self.curve[-1])
 
 
+def drive(episodes: Sequence[Episode], learner: Learner, restored: Sequence[dict[str, Any]] | None,
+          save: Callable[[], None]) -> None:
+    """Run ``episodes``, which query in step with ``learner`` (episode e selects with ``learner.networks[e]``), until
+    their budget: the initial L trained on (query 0), then ask, update, test, record, query by query. ``restored``:
+    their update states from a resume (None: a fresh start); ``save()`` stores their resume state after each
+    finished query, before each episode's curve is written. ``update_s`` is the update's time over E, each
+    episode's share."""
+    config, device = episodes[0].config, episodes[0].device
+
+    def finish() -> None:
+        save()
+        for episode in episodes:
+            episode.finished()
+
+    def step(labelled: list[np.ndarray], steps: int) -> None:
+        """``steps`` updates on each L, timed; the test accuracies after them; the state saved."""
+        start = device_clock(device)
+        learner.update([e.pool for e in episodes], labelled, steps, [e.update_generator for e in episodes])
+        share = (device_clock(device) - start) / len(episodes)
+        for episode, accuracy in zip(episodes, learner.score([e.test_pool for e in episodes])):
+            episode.record(accuracy, share)
+        finish()
+
+    if restored is None:
+        step([e.begin() for e in episodes], config.initial_steps)
+    else:
+        learner.load_state_dicts(restored)
+        for episode in episodes:
+            write_curve(episode.directory, episode.curve)
+    while not episodes[0].done:
+        answers = [e.ask(network) for e, network in zip(episodes, learner.networks)]
+        if None in answers:  # a live trial that ended without a label; a live episode runs alone
+            assert len(episodes) == 1, "only a live source leaves a query without a label"
+            episodes[0].record(float("nan"), 0.0)
+            finish()
+            continue
+        step([np.asarray(e.labelled) for e in episodes], config.steps)
+
+
 def run_episode(
     network: GraspNetwork,
     motivator: Motivator,
@@ -261,31 +300,13 @@ def run_episode(
     if score is None:
         score = functools.partial(accuracy, batch_size=config.batch_size)
     learner: Learner = Alone(network, update, score)
-
-    def save() -> None:
-        save_state(episode.directory, episode.state(network, learner.state_dict(0)))
-        episode.finished()
-
-    def step(labelled: np.ndarray, steps: int) -> None:
-        """``steps`` updates on L, timed; the test accuracy after them; the state saved."""
-        start = device_clock(episode.device)
-        learner.update([episode.pool], [labelled], steps, [episode.update_generator])
-        update_s = device_clock(episode.device) - start
-        episode.record(learner.score([episode.test_pool])[0], update_s)
-        save()
-
     state = load_state(episode.directory, episode.settings)
     if on_start is not None:
         on_start(0 if state is None else len(state["curve"]) - 1)
-    if state is None:
-        step(episode.begin(), config.initial_steps)
-    else:
-        learner.load_state_dicts([episode.restore(state, network)])
-        write_curve(episode.directory, episode.curve)
-    while not episode.done:
-        if episode.ask(network) is None:
-            episode.record(float("nan"), 0.0)
-            save()
-            continue
-        step(np.asarray(episode.labelled), config.steps)
+    restored = None if state is None else [episode.restore(state, network)]
+
+    def save() -> None:
+        save_state(episode.directory, episode.state(network, learner.state_dict(0)))
+
+    drive([episode], learner, restored, save)
     return episode.curve

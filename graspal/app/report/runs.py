@@ -19,6 +19,7 @@ from graspal.app.rundir import RunDir, StageRecord
 from graspal.core import artifacts
 from graspal.core.artifacts import CURVE, CURVE_SECONDS, METRICS, NOVEL_OBJECTS, OBJECT_TABLES, ArtifactError, ObjectRow
 from graspal.core.errors import InputError
+from graspal.core.order import natural
 from graspal.evaluation.curves import LearningCurve
 
 ARM = "arm"  # curve.csv's note of ALBL (graspal.motivators.albl): the arm that chose each query's x*
@@ -84,10 +85,6 @@ class Sweep:
     budget: int | None  # Q of the longest curve: the sweep's number of queries
 
 
-def _natural(path: Path) -> tuple[tuple[int, int | str], ...]:
-    return tuple((0, int(p)) if p.isdigit() else (1, p) for p in path.parts)
-
-
 def expand_multirun(path: Path) -> list[Path]:
     """Job dirs under ``path``: itself if it holds ``.hydra/`` or a manifest, else every such directory below it.
 
@@ -101,7 +98,7 @@ def expand_multirun(path: Path) -> list[Path]:
         return []
     jobs = [job for sub in path.iterdir() if sub.is_dir() and not sub.is_symlink() and not sub.name.startswith(".")
             for job in expand_multirun(sub)]
-    return sorted(jobs, key=lambda p: _natural(p.relative_to(path)))
+    return sorted(jobs, key=lambda p: [natural(part) for part in p.relative_to(path).parts])
 
 
 def _option_overrides(record: StageRecord, group: str) -> list[str]:

@@ -19,6 +19,7 @@ from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, per_epi
 from graspal.app.rundir import RunDir
 from graspal.core import atomic
 from graspal.core.artifacts import CURVE_SECONDS, SCORE_NAMES, TRAIN_SCORES
+from graspal.core.order import natural
 from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
 from graspal.evaluation.curves import Setting, mean_filter, settings
@@ -269,11 +270,6 @@ def _arms_section(rep: _Report, episodes: Episodes) -> None:
         rep.image(file, png, caption)
     rep.csv("arms.csv", numbers)
     rep.csv("arms_per_episode.csv", per_episode)
-
-
-def natural(text: str) -> list[int | str]:
-    """Sort key that orders the numbers inside labels by value."""
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
 
 
 def _accuracy_table(rep: _Report, networks: Sequence[str], train: Sequence[TrainRun]) -> None:
