@@ -254,8 +254,8 @@ def test_novel_objects_markdown_shows_dashes_for_absent_states(tmp_path) -> None
     write_object_tables(trials, tmp_path)
     lines = (tmp_path / "novel_objects.md").read_text().splitlines()
     assert lines[0] == "Trials on the sealed test objects (split `test`)."
-    assert lines[4] == "| ball |  | – | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
-    assert lines[5] == "| can |  | 1/1 | – | 100.00% |"
+    assert lines[4] == "| ball |  | - | 2/2 | 100.00% |"  # no expectation given: an empty Expected cell
+    assert lines[5] == "| can |  | 1/1 | - | 100.00% |"
     write_object_tables(trials, tmp_path, split="near")
     assert (tmp_path / "near_objects.md").read_text().startswith("Trials on the near twins of training objects")
 

@@ -445,17 +445,25 @@ class ObjectRow:
 
     @property
     def accuracy(self) -> float:
-        return (self.correct_gamma1 + self.correct_gamma0) / (self.attempts_gamma1 + self.attempts_gamma0)
+        """Correct over attempts, both states together (NaN for a row without attempts)."""
+        attempts = self.attempts_gamma1 + self.attempts_gamma0
+        return (self.correct_gamma1 + self.correct_gamma0) / attempts if attempts else float("nan")
+
+    @property
+    def cells(self) -> tuple[str, str]:
+        """The γ = 1 and γ = 0 cells as 001 Table I shows them: correct/attempts, "-" where no trial ended so."""
+        return (f"{self.correct_gamma1}/{self.attempts_gamma1}" if self.attempts_gamma1 else "-",
+                f"{self.correct_gamma0}/{self.attempts_gamma0}" if self.attempts_gamma0 else "-")
 
 
 TOTAL = "Total"  # the target of the table's last row, over every object
-NOVEL_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0", "accuracy",
-                 "expected")
+OBJECT_TABLE_COLUMNS = ("target", "correct_gamma1", "attempts_gamma1", "correct_gamma0", "attempts_gamma0",
+                        "accuracy", "expected")
 
 
 def write_object_table(train_dir: Path, rows: Sequence[ObjectRow], split: str = "test") -> None:
     """001 Table I's rows per target object of ``split`` (default: the sealed test objects) as its CSV."""
-    write_csv(OBJECT_TABLES[split].at(train_dir), NOVEL_COLUMNS,
+    write_csv(OBJECT_TABLES[split].at(train_dir), OBJECT_TABLE_COLUMNS,
               [{**asdict(r), "accuracy": f"{r.accuracy:.6f}"} for r in rows])
 
 
@@ -463,8 +471,8 @@ def read_object_table(train_dir: Path, split: str = "test") -> tuple[ObjectRow, 
     """001 Table I's rows per target object of ``split`` (default: the sealed test objects), without Total."""
     table = OBJECT_TABLES[split]
     path, out = table.at(train_dir), []
-    for i, r in enumerate(csv_rows(table, train_dir, NOVEL_COLUMNS), start=1):
-        counts = [csv_count(f"{path}: row {i}", c, r[c]) for c in NOVEL_COLUMNS[1:5]]
+    for i, r in enumerate(csv_rows(table, train_dir, OBJECT_TABLE_COLUMNS), start=1):
+        counts = [csv_count(f"{path}: row {i}", c, r[c]) for c in OBJECT_TABLE_COLUMNS[1:5]]
         if counts[0] > counts[1] or counts[2] > counts[3]:
             raise ArtifactError(f"{path}: row {i}: more correct predictions than attempts")
         if r["target"] != TOTAL:

@@ -9,7 +9,7 @@ from typing import Mapping
 
 import numpy as np
 
-from graspal.core.artifacts import OBJECT_TABLES, ObjectRow, write_object_table, write_text
+from graspal.core.artifacts import OBJECT_TABLES, TOTAL, ObjectRow, write_object_table, write_text
 from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.significance import wilson
 from graspal.training.predict import TrialPredictions
@@ -82,11 +82,7 @@ def object_table(trials: TrialPredictions, expected: Mapping[str, str] | None = 
                          (expected or {}).get(name, ""))
 
     names = sorted({str(t) for t in trials.target})
-    return [row(n, trials.target == n) for n in names] + [row("Total", np.ones(len(trials.y), dtype=bool))]
-
-
-def _fraction(correct: int, attempts: int) -> str:
-    return f"{correct}/{attempts}" if attempts else "–"
+    return [row(n, trials.target == n) for n in names] + [row(TOTAL, np.ones(len(trials.y), dtype=bool))]
 
 
 def novel_objects_markdown(rows: list[ObjectRow], scores: Scores, split: str = "test") -> str:
@@ -94,13 +90,13 @@ def novel_objects_markdown(rows: list[ObjectRow], scores: Scores, split: str = "
     lines = [f"Trials on the {SPLIT_NAMES[split]} (split `{split}`).", "",
              "| Target | Expected | γ = 1 | γ = 0 | Accuracy |", "|---|---|---|---|---|"]
     for r in rows:
-        name = f"**{r.target}**" if r.target == "Total" else r.target
-        lines.append(f"| {name} | {r.expected} | {_fraction(r.correct_gamma1, r.attempts_gamma1)} | "
-                     f"{_fraction(r.correct_gamma0, r.attempts_gamma0)} | {100 * r.accuracy:.2f}% |")
+        name = f"**{r.target}**" if r.target == TOTAL else r.target
+        converged, quiescent = r.cells
+        lines.append(f"| {name} | {r.expected} | {converged} | {quiescent} | {100 * r.accuracy:.2f}% |")
     lines += [
         "",
         "Each fraction: trials predicted correctly / trials that ended in that terminal state γ "
-        "(decided from the sum of the predictions on its K pre-grasp frames, Wong et al. 2016, §III); – : no such "
+        "(decided from the sum of the predictions on its K pre-grasp frames, Wong et al. 2016, §III); -: no such "
         "trials. Expected: "
         "what the object set's designer expects, and why an object is not graspable (the label always comes from physics).",
         "",

@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from graspal.app.report.document import Table
-from graspal.core.artifacts import ObjectRow
+from graspal.core.artifacts import TOTAL, ObjectRow
 from graspal.evaluation.significance import RandomizationResult, wilson
 from graspal.evaluation.sweep import SettingResult, mean_std
 
@@ -40,10 +40,6 @@ class Csv:
 
 def number(value: float, digits: int = 3) -> str:
     return "n/a" if math.isnan(value) else f"{value:.{digits}f}"
-
-
-def _fraction(correct: int, attempts: int) -> str:
-    return f"{correct}/{attempts}" if attempts else "-"  # 001 Table I marks "no attempts" with '-'
 
 
 def table2(
@@ -138,8 +134,9 @@ def table1(
     return Table(("", *(labels[c] for c in order)), tuple(shown), caption), out
 
 
-NOVEL_COLUMNS = ("network", "object", "expected", "converged_correct", "converged_attempts", "quiescent_correct",
-                 "quiescent_attempts", "accuracy")
+# The report's 001 Table I as CSV: a network's objects, summed over its runs (novel_objects() fills it).
+TABLE1_COLUMNS = ("network", "object", "expected", "converged_correct", "converged_attempts", "quiescent_correct",
+                  "quiescent_attempts", "accuracy")
 
 
 def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: Csv,
@@ -152,16 +149,17 @@ def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: C
         counts = totals.setdefault(o.target, [0, 0, 0, 0])
         for i, v in enumerate((o.correct_gamma1, o.attempts_gamma1, o.correct_gamma0, o.attempts_gamma0)):
             counts[i] += v
-    totals["Total"] = [sum(c[i] for c in totals.values()) for i in range(4)]
+    totals[TOTAL] = [sum(c[i] for c in totals.values()) for i in range(4)]
     shown = []
-    for name, (cc, ca, qc, qa) in totals.items():
-        accuracy = (cc + qc) / (ca + qa) if ca + qa else float("nan")
-        shown_accuracy = "n/a" if math.isnan(accuracy) else f"{100 * accuracy:.2f}%"
-        if name == "Total" and ca + qa:
-            low, high = wilson(cc + qc, ca + qa)
+    for name, counts in totals.items():
+        row = ObjectRow(name, *counts, expected.get(name, ""))
+        attempts = row.attempts_gamma1 + row.attempts_gamma0
+        shown_accuracy = "n/a" if math.isnan(row.accuracy) else f"{100 * row.accuracy:.2f}%"
+        if name == TOTAL and attempts:
+            low, high = wilson(row.correct_gamma1 + row.correct_gamma0, attempts)
             shown_accuracy += f" (95% {100 * low:.1f}–{100 * high:.1f}%)"
-        shown.append((name, expected.get(name, ""), _fraction(cc, ca), _fraction(qc, qa), shown_accuracy))
-        into.rows.append((network, name, expected.get(name, ""), cc, ca, qc, qa, accuracy))
+        shown.append((name, row.expected, *row.cells, shown_accuracy))
+        into.rows.append((network, name, row.expected, *counts, row.accuracy))
     caption = (
         f"{network}: correct predictions / grasp attempts per controller outcome on {what}, each trial decided "
         "from its K pre-grasp frames, "

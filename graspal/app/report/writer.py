@@ -15,7 +15,7 @@ from graspal.app.report import figures
 from graspal.app.report.ct import MeasuredCT, read_ct
 from graspal.app.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.app.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
-from graspal.app.report.tables import NOVEL_COLUMNS, Csv, novel_objects, per_episode, ranking, table1, table2
+from graspal.app.report.tables import TABLE1_COLUMNS, Csv, novel_objects, per_episode, ranking, table1, table2
 from graspal.app.rundir import RunDir
 from graspal.core import atomic
 from graspal.core.artifacts import CURVE_SECONDS, SCORE_NAMES, TRAIN_SCORES
@@ -326,7 +326,7 @@ def _train_sections(rep: _Report, train: Sequence[TrainRun]) -> None:
              "novel_objects.csv"),
             ("near_objects", "Near twins of training objects, beside the sealed test objects",
              "near twins of training objects (rescaled training meshes)", "near_twins.csv")):
-        numbers, tables = Csv(NOVEL_COLUMNS), []
+        numbers, tables = Csv(TABLE1_COLUMNS), []
         for net in networks:
             runs = [r for r in train if r.job.network == net and getattr(r, attr) is not None]
             if runs:
