@@ -5,6 +5,7 @@ compare.py's comparison with Takahashi et al. 2018's tables, rebuilt from the co
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 import math
 import re
@@ -110,6 +111,27 @@ def test_the_readmes_count_the_episodes_the_report_counts() -> None:
     for readme in (REPO / "README.md", FULL / "README.md"):
         stated = set(re.findall(r"(\d+) of 60 episodes (?:are )?in", readme.read_text()))
         assert stated == {count}, (readme, stated, count)
+
+
+def test_the_readmes_count_the_albl_episodes_and_give_each_one_s_alc() -> None:
+    """Written by hand at each stop too: ALBL's count in both READMEs, and full/README's table of its episodes, a row
+    per seed begun, each cell its ALC (3 decimals) as episodes.csv holds it (empty: not in yet)."""
+    first = (FULL / "report" / "unpaired" / "report.md").read_text().splitlines()[0]
+    (count,) = re.findall(r"and (\d+) of 20 ALBL episodes", first)
+    for readme in (REPO / "README.md", FULL / "README.md"):
+        assert set(re.findall(r"(\d+) of 20 (?:are )?in", readme.read_text())) == {count}, readme
+    with (FULL / "report" / "unpaired" / "episodes.csv").open(newline="") as f:
+        alc = {r["run"]: r for r in csv.DictReader(f)}
+    (table,) = re.findall(r"^\| seed \| ALBL t = 1 s.*\n\|---.*\n((?:\|.*\n)+)", (FULL / "README.md").read_text(), re.M)
+    seeds = []
+    for line in table.splitlines():
+        seed, *cells = (c.strip() for c in line.strip().strip("|").split("|"))
+        seeds.append(int(seed))
+        for run, shown in ((f"albl_t1/{seed}", cells[0:2]), (f"albl_t30/{seed}", cells[2:4]), (f"random/{seed}", cells[4:])):
+            columns = ("alc_Q_A", "alc_Q_1")[: len(shown)]
+            assert shown == ([f"{float(alc[run][c]):.3f}" for c in columns] if run in alc else [""] * len(shown)), line
+    albl = [run for run in alc if run.startswith("albl_")]
+    assert len(albl) == int(count) and seeds == sorted({int(run.split("/")[1]) for run in albl})
 
 
 def test_the_papers_tables_agree_with_each_other() -> None:
