@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -280,6 +281,25 @@ def test_a_sweep_over_a_motivator_option_reports_each_value(tmp_path: Path):
     assert sorted({r.job.motivator for r in sweep.query}) == ["ee lookahead=full passes=3", "ee lookahead=head passes=3"]
     md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
     assert "| EE lookahead=full passes=3 | 2 |" in md and "| EE lookahead=head passes=3 | 2 |" in md
+
+
+def test_arm_shares_give_a_sample_sd_over_episodes_and_none_for_one(tmp_path: Path):
+    """ALBL's arms (curve.csv's arm column): each arm's share of an episode's queries, mean ± sd (ddof = 1) over
+    episodes, as Table II's ALCs; one episode has no spread (n/a, an empty cell), not a spread of 0."""
+    for i, (t, seed, me) in enumerate(((1, 0, 9), (30, 0, 9), (30, 1, 6))):  # queries of BUDGET = 12 ME chose
+        job = tmp_path / "sweep" / str(i)
+        _query_job(job, "albl", seed, 0.6, 0.1, 0.1, overrides=(f"motivator.query_time={t}",), options={"query_time": t})
+        rows = artifacts.read_curve(job / "query")
+        arms = ["me"] * me + ["random"] * (BUDGET - me)
+        artifacts.write_curve(job / "query", [rows[0], *(dataclasses.replace(r, notes={"arm": a})
+                                                         for r, a in zip(rows[1:], arms))])
+    md = write_report([tmp_path / "sweep"], tmp_path / "out").read_text()
+    shares = {(r["motivator"], r["arm"]): r for r in _read_csv(tmp_path / "out" / "arms.csv")}
+    one, two = shares["albl query_time=1", "me"], shares["albl query_time=30", "me"]
+    assert (one["episodes"], float(one["share"]), one["share_sd"]) == ("1", 0.75, "")
+    assert (two["episodes"], float(two["share"])) == ("2", 0.625)
+    assert float(two["share_sd"]) == pytest.approx(np.std([0.75, 0.5], ddof=1))
+    assert "| albl query_time=1 | me | 0.750 ± n/a |" in md and "| albl query_time=30 | me | 0.625 ± 0.177 |" in md
 
 
 def test_train_section_puts_each_accuracy_beside_the_majority_and_says_when_nothing_was_learned(tmp_path: Path):

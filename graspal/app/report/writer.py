@@ -15,7 +15,8 @@ from graspal.app.report import figures
 from graspal.app.report.ct import MeasuredCT, read_ct
 from graspal.app.report.document import Block, Bullets, Heading, Image, Paragraph, Table, to_html, to_markdown
 from graspal.app.report.runs import Problem, QueryRun, TrainRun, expand_multirun, load_sweep
-from graspal.app.report.tables import TABLE1_COLUMNS, Csv, novel_objects, per_episode, ranking, table1, table2
+from graspal.app.report.tables import (TABLE1_COLUMNS, Csv, novel_objects, number, per_episode, ranking, table1,
+                                       table2)
 from graspal.app.rundir import RunDir
 from graspal.core import atomic
 from graspal.core.artifacts import CURVE_SECONDS, SCORE_NAMES, TRAIN_SCORES
@@ -24,7 +25,7 @@ from graspal.core.trial import SPLIT_NAMES
 from graspal.evaluation.alc import ALC_RULE, HORIZON_RULE
 from graspal.evaluation.curves import Setting, mean_filter, settings
 from graspal.evaluation.significance import ALPHA, SIGNIFICANCE_RULES, TESTS, RandomizationResult
-from graspal.evaluation.sweep import SettingResult, evaluate_setting, pairwise
+from graspal.evaluation.sweep import SettingResult, evaluate_setting, mean_std, pairwise
 
 # 000's motivators in its tables' order, with its abbreviations; other motivators follow, by name.
 PAPER_LABELS = {"me": "ME", "medo": "MEDO", "mein": "MEIN", "ee": "EE", "hybrid": "H", "random": "R"}
@@ -249,10 +250,9 @@ def _arms_section(rep: _Report, episodes: Episodes) -> None:
         runs = [np.array(r.arms) for r in rs]
         arms = sorted({str(a) for run in runs for a in run})
         for a in arms:
-            share = np.array([np.mean(run == a) for run in runs])
-            sd = float(share.std(ddof=1)) if len(share) > 1 else 0.0
-            shown.append((label(n), a, f"{share.mean():.3f} ± {sd:.3f}"))
-            numbers.rows.append((n, a, len(runs), float(share.mean()), sd))
+            mean, sd = mean_std([float(np.mean(run == a)) for run in runs])
+            shown.append((label(n), a, f"{mean:.3f} ± {number(sd)}"))
+            numbers.rows.append((n, a, len(runs), mean, sd))
         rows = []
         for r, run in zip(rs, runs):
             shares = [float(np.mean(run == a)) for a in arms]
