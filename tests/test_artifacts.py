@@ -14,7 +14,7 @@ from graspal.core.artifacts import ArtifactError, CurveRow, ObjectRow
 from graspal.core.samples import Samples
 
 NAMES = {a.name for a in artifacts.ALL}
-OWN = {("graspal/app/report/writer.py", "novel_objects.csv")}  # the report's own table of that name, in report/
+OWN = {("graspal/app/report/train_sections.py", "novel_objects.csv")}  # the report's own table of that name, in report/
 
 
 def string_constants(path: Path) -> list[tuple[int, str]]:

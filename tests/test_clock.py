@@ -21,7 +21,7 @@ import torch
 from episode_process import launch
 
 from graspal.core.artifacts import read_curve
-from graspal.core.clock import CLOCK, GAP, TICK
+from graspal.core.clock import GAP, TICK
 from graspal.motivators.base import QueryContext
 
 pytestmark = pytest.mark.alone  # each test times a child to a tick

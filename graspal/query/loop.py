@@ -247,8 +247,8 @@ def drive(episodes: Sequence[Episode], learner: Learner, restored: Sequence[dict
         start = device_clock(device)
         learner.update([e.pool for e in episodes], labelled, steps, [e.update_generator for e in episodes])
         share = (device_clock(device) - start) / len(episodes)
-        for episode, accuracy in zip(episodes, learner.score([e.test_pool for e in episodes])):
-            episode.record(accuracy, share)
+        for episode, tested in zip(episodes, learner.score([e.test_pool for e in episodes])):
+            episode.record(tested, share)
         finish()
 
     if restored is None:

@@ -1,5 +1,5 @@
-"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves), 001 Fig. 9 (validation accuracy, drawn as
-the train stage draws it: graspal.training.plot), ALBL's arms.
+"""Report figures as PNG bytes: 000 Figs. 6–8 (mean learning curves) and ALBL's arms (001 Fig. 9 the report draws
+as the train stage does: graspal.training.plot).
 
 Figures are drawn on a bare Agg ``Figure`` (no pyplot, so no global backend or figure state) under
 matplotlib's default style, and saved without the ``Software`` tag: the same data give the same bytes.
@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from graspal.evaluation.curves import mean_filter
 from graspal.evaluation.sweep import SettingResult
-from graspal.training.plot import png, validation_accuracy  # noqa: F401  (001 Fig. 9, as the train stage draws it)
+from graspal.training.plot import png
 
 FILTER_STEPS = 5  # 000 Figs. 6–8: a mean filter over five steps
 
