@@ -20,7 +20,7 @@ from graspal.backends.pybullet.backend import PybulletBackend
 from graspal.control.programs import Grasp
 from graspal.core.artifacts import CURVE_COLUMNS, CurveRow, read_curve
 from graspal.core.errors import ConfigError
-from graspal.core.pool import Pool
+from graspal.core.pool import Candidates, Pool
 from graspal.core.samples import Samples
 from graspal.motivators.base import QueryContext
 from graspal.motivators.entropy import InputNoise, MaxEntropy, MCDropout
@@ -29,7 +29,7 @@ from graspal.motivators.random import Random
 from graspal.networks.conv import ConvNet
 from graspal.query.config import QueryConfig
 from graspal.query.loop import run_episode
-from graspal.query.sources import LiveSource
+from graspal.query.sources import LiveSource, PoolSource
 from graspal.query.update import TorchUpdate
 
 SMALL = QueryConfig(budget=16, subset_size=8, evaluation_size=6, batch_size=4, lr=0.05, initial_steps=5, steps=2,
@@ -266,6 +266,25 @@ def test_sigkill_mid_episode_then_resume_gives_the_uninterrupted_episode(tmp_pat
 
 if __name__ == "__main__":
     episode(Path(sys.argv[1]))
+
+
+class Unanswered(PoolSource):
+    """The pool, except that query 2's trial gives no label, as a live trial whose controller ends UNDEFINED."""
+
+    def answer(self, pool: Pool, candidates: Candidates, choice: int, query: int) -> int | None:
+        return None if query == 2 else super().answer(pool, candidates, choice, query)
+
+
+def test_a_query_without_a_label_is_spent_with_l_and_the_network_as_they_were(tmp_path: Path) -> None:
+    seen: list[CurveRow] = []
+    rows = run_episode(TinyNetwork(), Random(Random.Config()), TRAIN, TEST, SMALL, 3, tmp_path, on_row=seen.append,
+                       source=Unanswered())
+    spent = rows[2]
+    assert [r.labelled for r in rows] == [10, 11, 11, 12, 13, 14, 15, 16]  # one query more for the same budget
+    assert spent.index is None and spent.label is None and spent.update_s == 0.0 and spent.selection_s > 0
+    assert spent.accuracy == rows[1].accuracy  # no update: the accuracy of the network as it was
+    assert seen == rows and read_curve(tmp_path) == rows  # each row shown once, and written
+    assert saved_labelled(tmp_path)[10:] == [r.index for r in rows[1:] if r.index is not None]
 
 
 def test_on_start_says_how_many_queries_are_done_before_the_first_new_one(tmp_path: Path) -> None:

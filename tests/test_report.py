@@ -109,9 +109,9 @@ def test_expand_multirun_finds_job_dirs_in_natural_order(sweep):
 
 
 def test_job_dirs_named_with_numbers_inside_sort_by_their_numbers(tmp_path: Path) -> None:
-    for name in ("albl_t30", "albl_t1", "seed=10", "seed=9", "ee"):
+    for name in ("albl_t30", "albl_t5", "seed=10", "seed=9", "ee"):
         (tmp_path / name / ".hydra").mkdir(parents=True)
-    assert [j.name for j in expand_multirun(tmp_path)] == ["albl_t1", "albl_t30", "ee", "seed=9", "seed=10"]
+    assert [j.name for j in expand_multirun(tmp_path)] == ["albl_t5", "albl_t30", "ee", "seed=9", "seed=10"]
 
 
 def test_load_sweep_sorts_runs_into_used_missing_partial_failed(sweep):

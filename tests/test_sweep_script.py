@@ -126,6 +126,7 @@ def test_the_readmes_count_the_albl_episodes_and_give_each_one_s_alc() -> None:
     seeds = []
     for line in table.splitlines():
         seed, *cells = (c.strip() for c in line.strip().strip("|").split("|"))
+        assert len(cells) == 5, line
         seeds.append(int(seed))
         for run, shown in ((f"albl_t1/{seed}", cells[0:2]), (f"albl_t30/{seed}", cells[2:4]), (f"random/{seed}", cells[4:])):
             columns = ("alc_Q_A", "alc_Q_1")[: len(shown)]

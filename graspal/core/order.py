@@ -7,4 +7,4 @@ import re
 
 def natural(text: str) -> list[int | str]:
     """Sort key of ``text`` whose digit runs compare as numbers (text and numbers alternate, so keys compare)."""
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
+    return [int(part) if part.isdecimal() else part for part in re.split(r"(\d+)", text)]

@@ -1,4 +1,4 @@
-"""One pool-based active-learning episode, 000 §IV-D, resumable query by query.
+"""Pool-based active-learning episodes, 000 §IV-D, resumable query by query: one alone, or any E in step (drive).
 
 Initial L: ``initial_positive`` samples with γ = 1 and ``initial_negative`` with γ = 0 drawn at
 random; U: the rest of the training pool. The network is trained on L (query 0), then each query
@@ -259,8 +259,10 @@ def drive(episodes: Sequence[Episode], learner: Learner, restored: Sequence[dict
             write_curve(episode.directory, episode.curve)
     while not episodes[0].done:
         answers = [e.ask(network) for e, network in zip(episodes, learner.networks)]
-        if None in answers:  # a live trial that ended without a label; a live episode runs alone
-            assert len(episodes) == 1, "only a live source leaves a query without a label"
+        if None in answers:  # a live trial that ended without a label: no update (a live episode runs alone)
+            if len(episodes) > 1:
+                raise RuntimeError("a query without a label in a batch of episodes: only a live source, which runs "
+                                   "alone, leaves one")
             episodes[0].record(float("nan"), 0.0)
             finish()
             continue

@@ -57,8 +57,8 @@ def train_sections(rep: Report, train: Sequence[TrainRun]) -> None:
         if epochs.size:
             rows.append((net, str(len(runs)), str(int(epochs[-1])), f"{acc[-1]:.3f}", f"{acc.max():.3f}"))
     rep.add(Heading("Training: validation-object accuracy (Wong et al. 2016, Fig. 9)"))
-    figure = validation_accuracy(series, "validation on held-out training-object trials (mean over runs of "
-                                                 "each network)")
+    figure = validation_accuracy(series, "validation on held-out training-object trials (mean over runs of each "
+                                         "network)")
     rep.image("val_accuracy.png", figure,
               "Accuracy per sample on the validation objects' pre-grasp frames (val_accuracy), the set that "
               "chooses each run's epoch, per epoch, mean over the runs of each network (epochs all its runs have).")

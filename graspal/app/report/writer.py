@@ -1,4 +1,5 @@
-"""The report stage: 000's curves and tables and 001's training results, from recorded runs alone."""
+"""The report: 000's curves and tables and 001's training results, from recorded runs alone (write_report, which
+puts the query and train sections on one page and writes its Markdown, HTML, figures and CSVs)."""
 
 from __future__ import annotations
 
