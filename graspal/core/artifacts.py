@@ -444,10 +444,17 @@ class ObjectRow:
     expected: str = ""  # the designer's expectation: "graspable" or why not ("too low", …); "" unknown
 
     @property
+    def correct(self) -> int:
+        return self.correct_gamma1 + self.correct_gamma0
+
+    @property
+    def attempts(self) -> int:
+        return self.attempts_gamma1 + self.attempts_gamma0
+
+    @property
     def accuracy(self) -> float:
         """Correct over attempts, both states together (NaN for a row without attempts)."""
-        attempts = self.attempts_gamma1 + self.attempts_gamma0
-        return (self.correct_gamma1 + self.correct_gamma0) / attempts if attempts else float("nan")
+        return self.correct / self.attempts if self.attempts else float("nan")
 
     @property
     def cells(self) -> tuple[str, str]:

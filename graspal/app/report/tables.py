@@ -153,10 +153,9 @@ def novel_objects(network: str, runs: int, objects: Sequence[ObjectRow], into: C
     shown = []
     for name, counts in totals.items():
         row = ObjectRow(name, *counts, expected.get(name, ""))
-        attempts = row.attempts_gamma1 + row.attempts_gamma0
         shown_accuracy = "n/a" if math.isnan(row.accuracy) else f"{100 * row.accuracy:.2f}%"
-        if name == TOTAL and attempts:
-            low, high = wilson(row.correct_gamma1 + row.correct_gamma0, attempts)
+        if name == TOTAL and row.attempts:
+            low, high = wilson(row.correct, row.attempts)
             shown_accuracy += f" (95% {100 * low:.1f}–{100 * high:.1f}%)"
         shown.append((name, row.expected, *row.cells, shown_accuracy))
         into.rows.append((network, name, row.expected, *counts, row.accuracy))
